@@ -171,10 +171,13 @@ def test_fig1_3_terminal_vision_matters_with_one_policy(tmp_path):
     # > 3 s.e. of a within-pair difference
     assert claim(res, "terminal ≈ full").held
     assert 1.6 < m["endpoint_sd_none"] / m["endpoint_sd_full"] < 2.5
-    # Fig. 3: vision helps in both speed groups. That the gap shrinks for slow trials does not
-    # come out of the model (gaps equal within noise at 1,000 trials), so only its numbers are
-    # checked here
+    # Fig. 3, end points at each trial's movement end: the gap is smaller for slow trials. At 300
+    # trials the fast groups hold 17–36 trials; over seeds 0–4 the fast gap is 9.5–17.1 mm and
+    # the slow one 7.7–8.3 mm (1,000 trials: 15.0 vs 9.6 mm), so seed 0 (15.0 vs 8.2) is not a
+    # lucky draw. At 1 s the gaps are equal within noise (reported, not claimed; module doc).
+    assert claim(res, "smaller for slow trials").held
     assert m["endpoint_sd_gap_fast"] > 0 and m["endpoint_sd_gap_slow"] > 0
+    assert m["endpoint_sd_gap_fast_at_1s"] > 0 and m["endpoint_sd_gap_slow_at_1s"] > 0
     assert m["n_fast_full"] > 5 and m["n_slow_full"] > 5
 
 

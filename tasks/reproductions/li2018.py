@@ -23,6 +23,14 @@ Choices (the paper leaves them open; all stated in metrics.json as well):
   speed stays below 0.05 m/s for 40 ms — the start of that quiet window
   (:func:`mjofc.tasks.submovements.movement_duration`). Trials that never settle in the window
   count as slower than the window (duration = +inf).
+* Fig. 3 end points: each trial's hand position at its own movement end (the duration above),
+  the end point of a pointing movement as Beaubaton & Hay measured it; the issue prints 1 s only
+  for Fig. 1b's ``endpoint_sd_{condition}``. Trials that never settle use the window's last
+  sample. The same groups at 1 s are reported beside them (``endpoint_sd_gap_{fast,slow}_at_1s``):
+  there the gap does *not* shrink for slow trials (1,000 trials, seeds 0/1: fast 3.96/4.01 mm,
+  slow 4.58/4.31 mm), at the movement end it does (fast 15.0/15.5 mm, slow 9.6/8.3 mm). The
+  grouping itself puts 10 % of the trials below 0.45 s and 40 % above 0.6 s at 0.5 m (the paper:
+  "about a quarter" each, which a 0.35-m reach gives; the end-point claim holds there too).
 * Figs 4–5 no-jump rows: the target at the final distance, 0.6 m (Fig. 4 caption: "the
   no-jump condition with a distance of 0.6 m"; Fig. 5 "identical format": 0.4 m).
 * Mean-velocity peaks: local maxima of the mean velocity above 5 % of its peak with a
@@ -239,6 +247,16 @@ def durations(speed: np.ndarray, threshold: float = SPEED_THRESHOLD) -> np.ndarr
     return d
 
 
+def end_at_duration(e: np.ndarray, dur: np.ndarray) -> np.ndarray:
+    """Each trial's value of ``e`` (trials, T+1) at its own duration (s); the last sample for
+    trials that never settle (duration = +inf)."""
+    last = e.shape[1] - 1
+    k = np.full(dur.shape, last)
+    fin = np.isfinite(dur)
+    k[fin] = np.minimum(np.round(dur[fin] / DT).astype(int), last)
+    return e[np.arange(e.shape[0]), k]
+
+
 def velocity_features(v: np.ndarray) -> dict:
     """Peaks and plateaus (shoulders) of a mean velocity profile (module docstring)."""
     vmax = float(v.max())
@@ -290,18 +308,20 @@ def fig1_3(ctx):
     t = np.arange(data["full"]["e"].shape[1]) * DT
     end = {c: data[c]["e"][:, k_end] for c in VISION_CONDITIONS}
     dur = {c: durations(np.abs(data[c]["v"])) for c in VISION_CONDITIONS}
+    stop = {c: end_at_duration(data[c]["e"], dur[c]) for c in VISION_CONDITIONS}
     sd = {c: float(end[c].std(ddof=1)) for c in VISION_CONDITIONS}
     groups = {"fast": {c: dur[c] < FAST_MAX for c in VISION_CONDITIONS},
               "slow": {c: dur[c] > SLOW_MIN for c in VISION_CONDITIONS}}
     metrics = {f"endpoint_sd_{c}": sd[c] for c in VISION_CONDITIONS}
-    gsd = {}
     for g, sel in groups.items():
-        gsd[g] = {c: float(end[c][sel[c]].std(ddof=1)) if sel[c].sum() > 2 else float("nan")
-                  for c in VISION_CONDITIONS}
-        gap = (gsd[g]["initial"] + gsd[g]["none"]) / 2 - (gsd[g]["terminal"] + gsd[g]["full"]) / 2
-        metrics[f"endpoint_sd_gap_{g}"] = float(gap) if np.isfinite(gap) else None
+        for suffix, pts in (("", stop), ("_at_1s", end)):
+            gsd = {c: float(pts[c][sel[c]].std(ddof=1)) if sel[c].sum() > 2 else float("nan")
+                   for c in VISION_CONDITIONS}
+            gap = (gsd["initial"] + gsd["none"]) / 2 - (gsd["terminal"] + gsd["full"]) / 2
+            metrics[f"endpoint_sd_gap_{g}{suffix}"] = float(gap) if np.isfinite(gap) else None
+            for c in VISION_CONDITIONS:
+                metrics[f"endpoint_sd_{g}_{c}{suffix}"] = gsd[c] if np.isfinite(gsd[c]) else None
         for c in VISION_CONDITIONS:
-            metrics[f"endpoint_sd_{g}_{c}"] = gsd[g][c] if np.isfinite(gsd[g][c]) else None
             metrics[f"n_{g}_{c}"] = int(sel[c].sum())
     n_all = sum(len(d) for d in dur.values())
     metrics.update(
@@ -315,7 +335,7 @@ def fig1_3(ctx):
     sd_t = {c: data[c]["e"].std(0, ddof=1) for c in VISION_CONDITIONS}
     _plot_fig1(ctx, data, t, end, half)
     _plot_fig2(ctx, t, sd_t, half)
-    _plot_fig3(ctx, end, groups)
+    _plot_fig3(ctx, stop, end, groups)
 
     # "≈": within 20 % (the paired conditions differ by a few per cent, the pairs two-fold; the
     # s.e. of one s.d. from 1,000 trials is 2.2 %); "<": the better pair's worse member below
@@ -326,11 +346,14 @@ def fig1_3(ctx):
         Claim("end-point s.d.: terminal ≈ full < initial ≈ none (Fig. 1b)",
               close(*good) and close(*bad) and max(good) < min(bad),
               "s.d. at 1 s (mm): " + ", ".join(f"{c} {1e3 * sd[c]:.2f}" for c in VISION_CONDITIONS)),
-        Claim("the initial/none minus terminal/full gap is smaller for slow trials (Fig. 3)",
+        Claim("the initial/none minus terminal/full gap in end-point s.d. is smaller for slow trials (Fig. 3; "
+              "end points at each trial's movement end)",
               metrics["endpoint_sd_gap_slow"] is not None and metrics["endpoint_sd_gap_fast"] is not None
               and metrics["endpoint_sd_gap_slow"] < metrics["endpoint_sd_gap_fast"],
               f"gap fast {_mm(metrics['endpoint_sd_gap_fast'])} mm ({metrics['fraction_fast']:.0%} of trials), "
-              f"slow {_mm(metrics['endpoint_sd_gap_slow'])} mm ({metrics['fraction_slow']:.0%} of trials)"),
+              f"slow {_mm(metrics['endpoint_sd_gap_slow'])} mm ({metrics['fraction_slow']:.0%} of trials); "
+              f"at 1 s instead: fast {_mm(metrics['endpoint_sd_gap_fast_at_1s'])}, "
+              f"slow {_mm(metrics['endpoint_sd_gap_slow_at_1s'])} mm (module docstring)"),
         _fingerprint_claim([r["fingerprint"] for r in res]),
     ]
     return metrics, claims
@@ -384,16 +407,21 @@ def _plot_fig2(ctx, t, sd_t, half):
     ctx.save_figure(fig, "fig2")
 
 
-def _plot_fig3(ctx, end, groups):
+def _plot_fig3(ctx, stop, end, groups):
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(2, 1, figsize=(6, 7.5), sharey=True)
-    for ax, (g, title) in zip(axes, (("fast", f"fast trials (< {FAST_MAX} s)"), ("slow", f"slow trials (> {SLOW_MIN} s)"))):
-        vals = [1e2 * end[c][groups[g][c]] for c in VISION_CONDITIONS]
-        ax.boxplot(vals, tick_labels=[f"{c.capitalize()}\n(n={len(x)})" for c, x in zip(VISION_CONDITIONS, vals)],
-                   sym="r+", medianprops={"color": "r"}, boxprops={"color": "b"})
-        ax.set_ylabel("end-point error at 1 s (cm)")
-        ax.set_title(title)
-    fig.suptitle("Fig. 3: end-point accuracy, fast versus slow trials")
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharey=True)
+    for row, (g, title) in enumerate((("fast", f"fast trials (< {FAST_MAX} s)"),
+                                      ("slow", f"slow trials (> {SLOW_MIN} s)"))):
+        for col, (pts, when) in enumerate(((stop, "at the movement end"), (end, "at 1 s"))):
+            ax = axes[row, col]
+            vals = [1e2 * pts[c][groups[g][c]] for c in VISION_CONDITIONS]
+            ax.boxplot(vals, tick_labels=[f"{c.capitalize()}\n(n={len(x)})" for c, x in zip(VISION_CONDITIONS, vals)],
+                       sym="r+", medianprops={"color": "r"}, boxprops={"color": "b"})
+            sds = ", ".join(f"{1e3 * np.std(x / 1e2, ddof=1):.1f}" for x in vals)
+            ax.set_title(f"{title}, {when}\ns.d. (mm): {sds}", fontsize=9)
+            if col == 0:
+                ax.set_ylabel("end-point error (cm)")
+    fig.suptitle("Fig. 3: end-point accuracy, fast versus slow trials (left: the claim's end points)")
     fig.tight_layout()
     ctx.save_figure(fig, "fig3")
 
