@@ -218,7 +218,8 @@ def test_fig7_9_submovements_with_one_policy(tmp_path):
     # 2.90); the s.e. of a 60-trial mean is ≈ 0.06
     assert claim(res, "later jumps").held
     # nearly every profile, the no-jump ones included, needs more than one submovement at 99 %
-    # (3 of the 5,000 default-run profiles take one pulse, so the strict claim is not asserted)
+    # (3 of the 5,000 default-run profiles take one pulse; the claim's 0.5 % per condition is a
+    # 1,000-trial bound — one such trial among 60 would be 1.7 % — so here: at most one of 300)
     assert sum(h[1] for h in m["submovement_histograms"]) <= 1
     # the speed groups hold 10–30 trials each here: only the extremes are compared (1,000 trials:
     # fast 2.01 vs slow 2.46; s.e. ≤ 0.1 each at these group sizes); the full ordering is the
