@@ -52,7 +52,9 @@ mean-square stability test (the closed loop is mean-square stable iff 𝓚 is Hu
 eigenvalues of Ā alone are not enough when multiplicative noise is present), computed without
 the big eigenproblem through the equivalent spectral-radius test of :func:`mean_square_radius`,
 for the initial and the final gains. Iteration: start from the LQR/Kalman gains of
-scipy's continuous Riccati solver, then alternate (P, S) → (L, K) until the relative change of
+scipy's continuous Riccati solver — scaled back by powers of 2 when the multiplicative noise
+makes them mean-square unstable (:func:`_stable_start`; high LQR gains amplify
+control-dependent noise, while the optimum, which accounts for it, is stable) — then alternate (P, S) → (L, K) until the relative change of
 both gains is below ``tol``; the step is damped (halved) whenever a new pair is not
 mean-square stable or raises the cost.
 """
@@ -376,6 +378,28 @@ def _gains(sys, P, S, R):
     return K, L
 
 
+START_SCALES = tuple(2.0 ** -k for k in range(13))   # L, then K and L, scaled by 1 … 1/4096
+
+
+def _stable_start(sys, K, L, V_blocks):
+    """A mean-square-stable start for the iteration: the additive-noise LQR/Kalman gains, or,
+    when the multiplicative noise (Y, Z, F) makes them unstable (high gains amplify
+    control-dependent noise), the same gains scaled down — L alone first, then K and L
+    together. Raises :class:`NotMeanSquareStable` when no scale in :data:`START_SCALES` gives a
+    mean-square-stable loop (then no nearby gain is stable either: the noise is too large)."""
+    last = None
+    for scale_K in (False, True):
+        for s in START_SCALES:
+            Ks, Ls = (s * K if scale_K else K), s * L
+            try:
+                return Ks, Ls, steady_state(sys, Ks, Ls, V_blocks, check="full")
+            except NotMeanSquareStable as exc:
+                last = exc
+    raise NotMeanSquareStable(
+        f"no mean-square-stable start: the LQR/Kalman gains scaled by 1 … 1/{int(1 / START_SCALES[-1])} all give "
+        f"a loop that is not mean-square stable ({last}); lower the multiplicative noise (Y, Z, F) or raise R") from None
+
+
 def solve_infinite_horizon(A, B, Q, R, U, *, C, D, Z=None, tau=None, F=None, Y=None, G=None,
                            tol: float = 1e-10, gain_tol: float = 1e-6,
                            max_iter: int = 500) -> InfiniteHorizonPolicy:
@@ -434,7 +458,7 @@ def _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter):
                          "unstabilizable from B or undetectable from C") from None
     L = np.linalg.solve(R, Bs.T @ X)
     K = Pk @ Cs.T @ np.linalg.inv(Vn)
-    P, S, cost, _ = steady_state(sys, K, L, V_blocks, check="full")
+    K, L, (P, S, cost, _) = _stable_start(sys, K, L, V_blocks)
     it, flat = 0, 0
     for it in range(1, max_iter + 1):
         K_new, L_new = _gains(sys, P, S, R)

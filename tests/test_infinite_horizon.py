@@ -161,6 +161,22 @@ def test_gating_and_jumps_in_the_sde_simulation(li_arm):
     assert blind.x[:, -1, 0].std() > free.x[:, -1, 0].std()
 
 
+def test_unstable_riccati_start_is_scaled_back_and_the_optimum_is_the_closed_form():
+    """dx = u dt + u dγ + 0.1 dω, cost x² + 0.01 u². The additive-noise LQR gain (10) is not
+    mean-square stable (full state: needs 2L > L², L < 2), so the start is scaled back. With a
+    near-perfect sensor the optimum is the control-dependent-noise Riccati solution: X² − X −
+    0.01 = 0, L = X / (0.01 + X) = 0.99020, J = 0.01 X = 0.010099 (D = 1e-5 leaves relative gaps
+    of 4e-5 in L and 1.5e-4 in J: the estimation error it allows and its U-weighted cost)."""
+    A, B = np.array([[0.0]]), np.array([[1.0]])
+    X = (1 + np.sqrt(1.04)) / 2
+    assert 2 * 10.0 < 10.0 ** 2          # the LQR start is mean-square unstable
+    pol = solve_infinite_horizon(A, B, np.eye(1), 0.01 * np.eye(1), 0.1 * np.eye(1), C=[np.eye(1)],
+                                 D=[1e-5 * np.eye(1)], tau=[None], Y=np.eye(1), G=0.1 * np.eye(1))
+    assert pol.L[0, 0] == pytest.approx(X / (0.01 + X), rel=1e-4)
+    assert pol.cost == pytest.approx(0.01 * X, rel=5e-4)
+    assert mean_square_radius(*_bars(pol._system(), pol.K, pol.L)[:2]) < 1
+
+
 def test_bad_input_names_the_problem():
     A, B, Q, R, U, kw = single_joint()
     with pytest.raises(ValueError, match=r"tau\[1\] must be a positive time constant"):
