@@ -113,6 +113,23 @@ class InfiniteHorizonPolicy:
     def K_by_modality(self) -> list[np.ndarray]:
         return [self.K[:, c] for c in self.columns]
 
+    def gated_K(self, off=()) -> np.ndarray:
+        """K with the columns of the modalities in ``off`` set to 0 (Li et al.'s K_s = 0)."""
+        K = self.K.copy()
+        for s in off:
+            K[:, self.columns[s]] = 0.0
+        return K
+
+    def mean_growth_rate(self, off=()) -> float:
+        """The largest real part (1/s) of the eigenvalues of the mean closed loop of
+        [x*; x̂*] with the modalities in ``off`` gated: > 0 means that keeping them off lets the
+        expected state grow like e^(rate·t) — the policy was optimized with every sense on."""
+        N = self.A_star.shape[0]
+        As, Bs, Cs, L = self.A_star, self.B_star, self.C_star, self.L
+        Kg = self.gated_K(off)
+        M = np.block([[As, -Bs @ L], [Kg @ Cs, As - Bs @ L - Kg @ Cs]])
+        return float(np.linalg.eigvals(M).real.max()) if N else 0.0
+
     def evaluate(self, K=None, L=None):
         """(P, S, J) of eqs 2.13, 2.12 and 2.9 for gains K, L (default: this policy's) on this
         policy's plant and cost — the exact steady-state cost of any mean-square stable pair."""
@@ -551,8 +568,10 @@ def simulate_sde(policy: InfiniteHorizonPolicy, x0, duration: float, n_trials: i
     sq = np.sqrt(dt)
     Lt, Ct, At_, Bt_ = policy.L.T, Cs.T, As.T, Bs.T
     Qn, Un, R = policy.Q_star[:n, :n], policy.U_star[:n, :n], policy.R
-    with one_blas_thread():
+    with one_blas_thread(), np.errstate(over="ignore", invalid="ignore"):
         for k in range(steps):
+            if k % 100 == 99 and not np.abs(x).max() < DIVERGED:   # nan or overflow included
+                _diverged(policy, gates, k * dt)
             if k in jump_steps:
                 x[:, :n] -= jump_steps[k]
             X[:, k], XH[:, k] = x, xhat
@@ -582,4 +601,20 @@ def simulate_sde(policy: InfiniteHorizonPolicy, x0, duration: float, n_trials: i
             xhat = xhat + (xhat @ At_ + u @ Bt_) * dt + (dy - xhat @ Ct * dt) @ Kk.T
             x = x + dx
         X[:, steps], XH[:, steps] = x, xhat
+    if not (np.abs(x).max() < DIVERGED and np.abs(xhat).max() < DIVERGED):
+        _diverged(policy, gates, duration)
     return SDETrials(t=np.arange(steps + 1) * dt, x=X, xhat=XH, u=Uo, cost_rate=rate)
+
+
+DIVERGED = 1e12   # |state| beyond this (SI units of a body) counts as a diverged simulation
+
+
+def _diverged(policy: InfiniteHorizonPolicy, gates, time: float):
+    """Raise the error for a simulation whose state overflowed, naming the likely cause."""
+    sets = sorted({tuple(sorted(s for s, a, b in gates if a <= t < b)) for _, t, _ in gates} | {()}) if gates else [()]
+    rates = {off: policy.mean_growth_rate(off) for off in sets}
+    bad = [f"modalities {list(off)} off: growth rate {r:+.3g}/s" for off, r in rates.items() if off and r > 0]
+    hint = ("; the gated loop is unstable (" + "; ".join(bad) + ") — the policy was optimized with every "
+            "modality on, so shorten the gate or solve a policy without that modality") if bad else \
+        ("; the mean closed loop is stable, so the multiplicative noise drove it (check the noise scales and dt)")
+    raise FloatingPointError(f"simulate_sde diverged (|state| > {DIVERGED:g} or not finite by t = {time:g} s){hint}")

@@ -196,3 +196,23 @@ def test_bad_input_names_the_problem():
     with pytest.raises(NotMeanSquareStable, match="mean-square"):
         solve_infinite_horizon(np.array([[0.5]]), np.array([[1.0]]), np.eye(1), 1e-6 * np.eye(1), np.eye(1),
                                C=[np.eye(1)], D=[0.1 * np.eye(1)], Y=5.0 * np.eye(1), G=0.1 * np.eye(1))
+
+
+def test_a_gate_that_destabilizes_the_loop_is_named(li_arm):
+    """Gating a sense off changes the closed loop the policy was optimized for. The Li arm
+    stays stable with either modality off (every reproduction relies on it); a policy that
+    leans on a modality's feedback diverges without it, and simulate_sde says so."""
+    pol, _ = li_arm
+    assert pol.mean_growth_rate() < 0
+    assert pol.mean_growth_rate((0,)) < 0 and pol.mean_growth_rate((1,)) < 0
+    # an unstable plant (dθ/dt = θ) held by feedback from a single modality
+    A, B = np.array([[1.0]]), np.array([[1.0]])
+    shaky = solve_infinite_horizon(A, B, np.eye(1), 0.01 * np.eye(1), np.eye(1), C=[np.eye(1)],
+                                   D=[0.01 * np.eye(1)], tau=[0.02], G=0.01 * np.eye(1))
+    assert shaky.mean_growth_rate() < 0 < shaky.mean_growth_rate((0,))
+    rng = np.random.default_rng(0)
+    with pytest.raises(FloatingPointError, match=r"modalities \[0\] off: growth rate"):
+        simulate_sde(shaky, [0.1], 40.0, 4, rng, dt=1e-3, gates=[(0, 0.0, 40.0)])
+    # a short gate is harmless
+    tr = simulate_sde(shaky, [0.1], 1.0, 4, np.random.default_rng(0), dt=1e-3, gates=[(0, 0.2, 0.25)])
+    assert np.isfinite(tr.x).all()

@@ -216,9 +216,7 @@ def expected_path(pol, cond: Condition, *, until=None) -> np.ndarray:
 
     def step_matrix(off):
         if off not in mats:
-            K = pol.K.copy()
-            for s in off:
-                K[:, pol.columns[s]] = 0.0
+            K = pol.gated_K(off)
             top = np.hstack([As, -Bs @ L])
             bottom = np.hstack([K @ Cs, As - Bs @ L - K @ Cs])
             mats[off] = np.eye(2 * N) + DT * np.vstack([top, bottom])
@@ -232,10 +230,21 @@ def expected_path(pol, cond: Condition, *, until=None) -> np.ndarray:
         X[k] = z[:N]
         off = tuple(sorted({s for s, a, b in cond.gates if a <= k * DT < b}))
         z = step_matrix(off) @ z
-        if until is not None and k % 1000 == 999 and until(X[:k + 1]):
-            return X[:k + 1]
+        if k % 1000 == 999:
+            _check_finite(pol, z, off, k)
+            if until is not None and until(X[:k + 1]):
+                return X[:k + 1]
+    _check_finite(pol, z, (), steps)
     X[steps] = z[:N]
     return X
+
+
+def _check_finite(pol, z, off, k):
+    if not np.isfinite(z).all() or np.abs(z).max() > 1e12:
+        raise FloatingPointError(
+            f"the expected path diverged by t = {k * DT:g} s (modalities {list(off)} off: mean growth rate "
+            f"{pol.mean_growth_rate(off):+.3g}/s); the policy is unstable with those senses gated — shorten "
+            "the gate or use a policy solved without them")
 
 
 def _fingerprint_claim(fps) -> Claim:
