@@ -57,6 +57,18 @@ Choices (the paper leaves them open; all stated in metrics.json as well):
   and plotted; the metrics and claims use the *expected* path (the average's infinite-trial
   limit, :func:`expected_path`, run until the criterion is met); the Monte-Carlo numbers sit
   beside them (``mc_*``). Nothing was retuned.
+
+  Why the reach is slow (expected no-jump path, duration by the 0.5-cm/s criterion; measured in
+  session 2, each row changes only what it names): printed 12.9 s; U read with x/y pairs,
+  diag(0.25, 0.25, 0.025, 0.025, 0.0025, 0.0025), 12.9 s; R / 10 12.8 s (the control-dependent
+  noise Y = 5 — force s.d. ≈ 80 % of the command through the 50-ms muscle — dominates the
+  effective effort cost R + Y'SY); Y = 0 9.1 s and Y = Z = 0 (plain LQG) 9.7 s (Q/R alone gives
+  a 10-N/m position gain against b = 10 N·s/m); Q velocity entries / 100 10.7 s; Q position and
+  velocity entries swapped 5.2 s; Q position × 100 2.8 s. None of them has the 100–300-ms jumps
+  land in the deceleration phase, which the "more irregular speed" of Fig. 10b needs (the mean
+  speed peaks at ≈ 0.4 s and stays single-peaked in every row). The printed point-mass numbers
+  cannot be the ones behind Fig. 10; Liu & Todorov (2007), the source of the plant, is not
+  available here to check them against.
 """
 
 from __future__ import annotations
