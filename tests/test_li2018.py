@@ -15,9 +15,9 @@ from mjofc.tasks import submovements as sm
 from mjofc.tasks.reproductions import li2018 as rep
 
 
-def run(name, tmp_path, trials):
+def run(name, tmp_path, trials, plant="linear"):
     rep.POLICY_LOG.clear()
-    res = reproductions.run(name, tmp_path / name, trials=trials, quick=True)
+    res = reproductions.run(name, tmp_path / name, trials=trials, quick=True, plant=plant)
     saved = json.loads((tmp_path / name / "metrics.json").read_text())
     assert saved["metrics"].keys() == res.metrics.keys()
     assert res.figures and all(p.exists() and p.stat().st_size > 10_000 for p in res.figures)
@@ -253,3 +253,12 @@ def test_fig6_on_the_mujoco_plant_with_the_same_policy(tmp_path):
     """`--plant mujoco`: the same fixed policy on the MJCF single-joint arm (tasks/li_mujoco)."""
     res = reproductions.run("li2018-fig6", tmp_path / "mj", trials=60, seed=0, plant="mujoco", quick=True)
     assert res.all_held, [(c.text, c.detail) for c in res.claims if not c.held]
+
+
+def test_fig10_on_the_mujoco_point_mass_with_the_same_policy(tmp_path):
+    """`--plant mujoco`: the printed point mass as MJCF (damping 10, muscle τ 50 ms) in closed
+    loop follows the linear model's expected path within the claim's 5 s.e. (module constant)."""
+    res, log = run("li2018-fig10", tmp_path, 60, plant="mujoco")
+    assert_one_policy(res, log, "point_mass", 6)
+    assert res.metrics["plant"] == "mujoco"
+    assert claim(res, "mujoco plant").held

@@ -56,7 +56,9 @@ Choices (the paper leaves them open; all stated in metrics.json as well):
   paper's 5 mm/s stopping threshold. The 4,000-trial averages are simulated over a 1.5-s window
   and plotted; the metrics and claims use the *expected* path (the average's infinite-trial
   limit, :func:`expected_path`, run until the criterion is met); the Monte-Carlo numbers sit
-  beside them (``mc_*``). Nothing was retuned.
+  beside them (``mc_*``). Nothing was retuned. ``--plant mujoco`` simulates the averages on
+  the MJCF point mass (``point_mass_2d``, damping 10 N·s/m, muscle τ = 50 ms) in closed loop
+  with the same policy; a claim checks them against the expected path in standard errors.
 
   Why the reach is slow (expected no-jump path, duration by the 0.5-cm/s criterion; measured in
   session 2, each row changes only what it names): printed 12.9 s; U read with x/y pairs,
@@ -125,6 +127,10 @@ PM_WINDOW = 1.5                # s of Monte-Carlo averages
 PM_SPEED_THRESHOLD = 0.005     # m/s on the trial-averaged velocity (Liu & Todorov 2007)
 PM_HORIZON = 60.0              # s, longest expected path searched for the criterion
 HEADING_MIN_SPEED = 0.10       # heading only where the mean speed is >= 10 % of its peak
+MC_SE_BOUND = 5.0              # Monte-Carlo mean vs expected path, in s.e.: 6 conditions × 4
+                               # coordinates × 1,500 strongly correlated samples, at most ~1e4
+                               # independent ones; P(max |N(0,1)| > 5) over 1e4 is 0.6 % (seed 0,
+                               # 200 trials: 3.9 linear, 3.5 MuJoCo)
 
 POLICY_LOG: list = []          # (condition, id(policy), fingerprint) per in-process simulation
 
@@ -178,7 +184,7 @@ def _simulate_condition(args):
     POLICY_LOG.append((cond.name, id(pol), fingerprint(pol)))
     gates = [tuple(g) for g in cond.gates]
     jumps = [(t, np.asarray(d, float)) for t, d in cond.jumps]
-    e, v, total = [], [], 0.0
+    e, v, total, squares = [], [], 0.0, 0.0
     for c, a in enumerate(range(0, trials, CHUNK)):
         b = min(trials, a + CHUNK)
         rng = np.random.default_rng([*seed, c])
@@ -195,12 +201,14 @@ def _simulate_condition(args):
             v.append(F * tr.x[:, :, 1])
         else:
             total = total + tr.x[:, :, :4].sum(0)
+            squares = squares + (tr.x[:, :, :4] ** 2).sum(0)
         del tr
     out = {"fingerprint": fingerprint(pol), "name": cond.name}
     if keep == "arm":
         out.update(e=np.concatenate(e), v=np.concatenate(v))
     else:
-        out.update(mean=total / trials)
+        mean = total / trials
+        out.update(mean=mean, sd=np.sqrt(np.maximum(squares / trials - mean ** 2, 0.0) * trials / (trials - 1)))
     return out
 
 
@@ -804,7 +812,8 @@ def pm_measures(cond: Condition, X: np.ndarray) -> dict:
 
 
 @reproduction("li2018-fig10", title="2-D perpendicular target jumps, hand invisible, one policy (Fig. 10)",
-              source="Li, Mazzoni, Song & Qian 2018, §2.4, Fig. 10 (Liu & Todorov 2007)", trials=4000)
+              source="Li, Mazzoni, Song & Qian 2018, §2.4, Fig. 10 (Liu & Todorov 2007)", trials=4000,
+              plants=("linear", "mujoco"))
 def fig10(ctx):
     """Point mass, hand invisible; the target 0.3 m to the right jumps 0.05 m up or down at
     100, 200, 300 ms. Averages of ``ctx.trials`` trials over 1.5 s, and the expected paths
@@ -812,7 +821,7 @@ def fig10(ctx):
     pol = policy("point_mass")
     conds = pm_conditions()
     res = simulate_conditions(pol, conds, ctx.trials, [[ctx.seed, 40, i] for i in range(len(conds))],
-                              keep="mean", quick=ctx.quick)
+                              keep="mean", quick=ctx.quick, plant=ctx.plant)
     long = [Condition(c.name, c.x0, PM_HORIZON, ((VISION, 0.0, PM_HORIZON),), c.jumps) for c in conds]
 
     expected = [expected_path(pol, c, until=lambda X: np.isfinite(mean_speed_duration(X)))[:, :4] for c in long]
@@ -830,6 +839,10 @@ def fig10(ctx):
     metrics["expected_lateral_at_window_end_m"] = [float(pm_absolute(conds[i], expected[i])[win - 1, 1]) for i in up]
     metrics["mc_expected_max_deviation_m"] = float(max(
         np.abs(r["mean"][:, :2] - X[:win, :2]).max() for r, X in zip(res, expected)))
+    # the same in standard errors of the trial mean (position and velocity, every time point)
+    metrics["mc_expected_max_deviation_se"] = float(max(
+        (np.abs(r["mean"][1:] - X[1:win]) / (r["sd"][1:] / np.sqrt(ctx.trials))).max() for r, X in zip(res, expected)))
+    metrics["plant"] = ctx.plant
     metrics["window_s"] = PM_WINDOW
     metrics["policy_fingerprint"] = fingerprint(pol)
     metrics["policy_position_gain"] = float(pol.L[0, 0])
@@ -851,6 +864,11 @@ def fig10(ctx):
         Claim("the average paths end at the jumped targets (lateral end within 20 % of the jump)",
               all(abs(abs(x) - PM_JUMP) < 0.2 * PM_JUMP for x in metrics["final_lateral_m"] + metrics["final_lateral_down_m"]),
               "expected lateral end (m): " + ", ".join(f"{x:+.4f}" for x in metrics["final_lateral_m"] + metrics["final_lateral_down_m"])),
+        Claim(f"the {ctx.plant} plant's {ctx.trials}-trial averages follow the expected path "
+              f"(every position and velocity within {MC_SE_BOUND:g} s.e. over the {PM_WINDOW}-s window)",
+              metrics["mc_expected_max_deviation_se"] < MC_SE_BOUND,
+              f"largest deviation {metrics['mc_expected_max_deviation_se']:.2f} s.e. "
+              f"({100 * metrics['mc_expected_max_deviation_m']:.2f} cm in position)"),
         _fingerprint_claim([r["fingerprint"] for r in res]),
     ]
     return metrics, claims
@@ -890,6 +908,6 @@ def _plot_fig10(ctx, conds, res, expected, ex):
     axes[2].set_title("(c) along the jump axis, to the duration criterion")
     for ax in axes:
         ax.legend(fontsize=8)
-    fig.suptitle(f"Fig. 10: solid = expected path, dotted = mean of {ctx.trials} trials over {PM_WINDOW} s "
-                 "(printed point-mass parameters)")
+    fig.suptitle(f"Fig. 10: solid = expected path, dotted = mean of {ctx.trials} {ctx.plant}-plant trials over "
+                 f"{PM_WINDOW} s (printed point-mass parameters)")
     ctx.save_figure(fig, "fig10")
