@@ -48,8 +48,11 @@ def point_mass(*, mass: float = 1.0, viscosity: float = 10.0, tau_muscle: float 
     target. Noise: F = 0, G = diag(0.1, 0.1, 1, 1, 0, 0), Y_x, Y_y (two control-noise
     processes, 5 on the force rows); C = I₆, 2.5 Z_1 = Z_2 = diag(0.03, 0.03, 0.06, 0.06,
     0.3, 0.3), 2.5 D_1 = D_2 = diag(0.001, 0.001, 0.01, 0.01, 0.1, 0.1).
-    Cost: Q = diag(0.02, 0.02, 0.2, 0.2, 0, 0), R = 0.0002 I₂; U as printed with five entries,
-    diag(0.25, 0.25, 0.025, 0.0025, 0.0025), read with a sixth equal to the fifth (force y).
+    Cost: Q = diag(0.02, 0.02, 0.2, 0.2, 0, 0), R = 0.0002 I₂; U is printed with five entries,
+    diag(0.25, 0.25, 0.025, 0.0025, 0.0025), for six states: read in x/y pairs like every other
+    matrix of this plant, diag(0.25, 0.25, 0.025, 0.025, 0.0025, 0.0025) (the other completion,
+    0.025 for v_x but 0.0025 for v_y, would weight the two axes of an isotropic plant
+    differently; the reach duration is 12.9 s either way).
     """
     m, b, t = mass, viscosity, tau_muscle
     A = np.zeros((6, 6))
@@ -66,6 +69,6 @@ def point_mass(*, mass: float = 1.0, viscosity: float = 10.0, tau_muscle: float 
     Z2 = np.diag([0.03, 0.03, 0.06, 0.06, 0.3, 0.3])
     D2 = np.diag([0.001, 0.001, 0.01, 0.01, 0.1, 0.1])
     return dict(A=A, B=B, Q=np.diag([0.02, 0.02, 0.2, 0.2, 0.0, 0.0]), R=2e-4 * np.eye(2),
-                U=np.diag([0.25, 0.25, 0.025, 0.0025, 0.0025, 0.0025]), C=[np.eye(6), np.eye(6)],
+                U=np.diag([0.25, 0.25, 0.025, 0.025, 0.0025, 0.0025]), C=[np.eye(6), np.eye(6)],
                 D=[D2 / 2.5, D2], Z=[Z2 / 2.5, Z2], tau=list(tau), Y=[Yx, Yy],
                 G=np.diag([0.1, 0.1, 1.0, 1.0, 0.0, 0.0]))

@@ -61,8 +61,8 @@ Choices (the paper leaves them open; all stated in metrics.json as well):
   with the same policy; a claim checks them against the expected path in standard errors.
 
   Why the reach is slow (expected no-jump path, duration by the 0.5-cm/s criterion; measured in
-  session 2, each row changes only what it names): printed 12.9 s; U read with x/y pairs,
-  diag(0.25, 0.25, 0.025, 0.025, 0.0025, 0.0025), 12.9 s; R / 10 12.8 s (the control-dependent
+  session 2, each row changes only what it names): printed 12.9 s (U in x/y pairs; the other
+  completion of the five printed entries also 12.9 s); R / 10 12.8 s (the control-dependent
   noise Y = 5 — force s.d. ≈ 80 % of the command through the 50-ms muscle — dominates the
   effective effort cost R + Y'SY); Y = 0 9.1 s and Y = Z = 0 (plain LQG) 9.7 s (Q/R alone gives
   a 10-N/m position gain against b = 10 N·s/m); Q velocity entries / 100 10.7 s; Q position and
