@@ -88,6 +88,16 @@ class ClosedLoopResult:
         save_npz(path, **arrays)
 
 
+def _first_broken(qvel, clock, time: float, dt: float) -> int | None:
+    """The first trial whose velocities are non-finite or whose clock is not at ``time`` (MuJoCo
+    resets a simulation whose acceleration blows up), else None. Two reductions over all trials;
+    the per-trial test only when they flag something."""
+    if np.isfinite(qvel.sum()) and time - 0.5 * dt <= clock.min() and clock.max() <= time + 0.5 * dt:
+        return None
+    broken = ~np.isfinite(qvel).all(axis=1) | (np.abs(clock - time) > 0.5 * dt)
+    return int(np.argmax(broken)) if broken.any() else None
+
+
 def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int, rng: np.random.Generator, *,
                     n_steps: int | None = None, perturbations: tuple[Perturbation, ...] = (),
                     gates: tuple[Gate, ...] = (), jumps: tuple[TargetJump, ...] = (), hand_sites: tuple[str, ...] | None = None,
@@ -148,28 +158,27 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
     arrays.ctrl[:] = lin.ctrl0
     batch.forward()
     stage = mujoco.mjtStage.mjSTAGE_ACC  # actuatorfrc and framelinvel sensors are current
-    body.start(arrays)
+    body.start(arrays, rows=N)  # a row per time step: the record of the delay states
+    est.reset(rows=N)  # the record of x̂, u and y
     goal = {name: np.tile(est.x1[lqg.blocks[name]], (T, 1)) for name in lqg.target_names}  # true targets
 
     # Recording buffers are time-major (contiguous rows per step); the (trials, time, ...)
-    # results are views of them.
-    m, p = internal.m, internal.p
-    rec = {k: np.empty((N, T, d)) for k, d in (("qpos", model.nq), ("qvel", model.nv), ("act", model.na),
-                                                 ("xhat", internal.n))}
+    # results are views of them. x̂, u, y and the delay states are recorded in the rows the
+    # estimator and the sensor models compute in (``history``).
+    n, m = internal.n, internal.m
+    rec = {k: np.empty((N, T, d)) for k, d in (("qpos", model.nq), ("qvel", model.nv), ("act", model.na))}
     rec_g = np.zeros((N, T, model.nu))
-    rec_z = [np.empty((N, T, zi.shape[1])) for zi in body.z]
-    rec_u, rec_un = np.empty((N - 1, T, m)), np.empty((N - 1, T, m))
-    rec_ctrl, rec_y = np.empty((N - 1, T, model.nu)), np.empty((N - 1, T, p))
+    rec_un, rec_ctrl = np.empty((N - 1, T, m)), np.empty((N - 1, T, model.nu))
     rec_goal = {name: np.empty((N, T) + g0.shape[1:]) for name, g0 in goal.items()}
-    rec_sd = np.empty((N, T, model.nsensordata))  # all readings; hand paths are views of it
+    hand_rows = list(body.hand_pos_rows.values()) + list(body.hand_vel_rows.values())
+    sd_lo, sd_hi = (min(r.start for r in hand_rows), max(r.stop for r in hand_rows)) if hand_rows else (0, 0)
+    rec_sd = np.empty((N, T, sd_hi - sd_lo))  # the readings that cover the hand paths (views of it)
     pert_out = {site: np.zeros((N - 1, T, 3)) for site in body.force}
 
     def record(t):
-        rec["qpos"][t], rec["qvel"][t], rec["act"][t], rec["xhat"][t] = arrays.qpos, arrays.qvel, arrays.act, est.xhat
+        rec["qpos"][t], rec["qvel"][t], rec["act"][t] = arrays.qpos, arrays.qvel, arrays.act
         rec_g[t] = body.g
-        for zr, zi in zip(rec_z, body.z):
-            zr[t] = zi
-        rec_sd[t] = arrays.sdata
+        rec_sd[t] = arrays.sdata[:, sd_lo:sd_hi]
         for name, gv in goal.items():
             rec_goal[name][t] = gv
 
@@ -183,16 +192,15 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
                     goal[name][mask] += delta
                     est.move_target(name, delta, mask)  # the target is seen: the estimate jumps too
             record(t)
-            y = body.sense(rng)
-            u = est.control(t)
-            un = body.act(u, rng, time)
-            rec_y[t], rec_u[t], rec_un[t], rec_ctrl[t] = y, u, un, arrays.ctrl
+            y = body.sense(rng, out=est.y_slot)  # y and u straight into the estimator's row
+            u = est.control(t, out=est.u_slot)
+            body.act(u, rng, time, out=rec_un[t])
+            rec_ctrl[t] = arrays.ctrl
             for site, F in body.force.items():
                 pert_out[site][t] = F
             batch.step(stage=stage)
-            broken = ~np.isfinite(arrays.qvel).all(axis=1) | (np.abs(clock - (t + 1) * dt) > 0.5 * dt)
-            if broken.any():
-                bad = int(np.argmax(broken))
+            bad = _first_broken(arrays.qvel, clock, (t + 1) * dt, dt)
+            if bad is not None:
                 raise SimulationDiverged(
                     f"simulation diverged (non-finite or reset state) in trial {bad} at step {t + 1} "
                     f"(t = {(t + 1) * dt:.3f} s); reduce the perturbation or feedback gains, or the time step")
@@ -208,11 +216,12 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
     QR = (prob.Q[:N], prob.R) if prob is not None and prob.n == lqg.n and prob.N >= N else None
     return ClosedLoopResult(t=np.arange(N) * dt, qpos=out["qpos"], qvel=out["qvel"], act=out["act"],
                             muscle=trials_first(rec_g),
-                            delay_states={sm.name: trials_first(zr) for sm, zr in zip(lqg.sensor_models, rec_z)},
-                            ctrl=trials_first(rec_ctrl), u=trials_first(rec_u), u_noisy=trials_first(rec_un),
-                            xhat=out["xhat"], y=trials_first(rec_y),
-                            hand={s: sd[..., sl] for s, sl in body.hand_pos_rows.items()},
-                            hand_vel={s: sd[..., sl] for s, sl in body.hand_vel_rows.items()},
+                            delay_states={sm.name: trials_first(z) for sm, z in zip(lqg.sensor_models, body.history)},
+                            ctrl=trials_first(rec_ctrl), u=trials_first(est.history[:-1, :, n:n + m]),
+                            u_noisy=trials_first(rec_un), xhat=trials_first(est.history[:, :, :n]),
+                            y=trials_first(est.history[:-1, :, n + m:]),
+                            hand={s: sd[..., sl.start - sd_lo:sl.stop - sd_lo] for s, sl in body.hand_pos_rows.items()},
+                            hand_vel={s: sd[..., sl.start - sd_lo:sl.stop - sd_lo] for s, sl in body.hand_vel_rows.items()},
                             perturbation={s: trials_first(a) for s, a in pert_out.items()},
                             targets={k: trials_first(v) for k, v in rec_goal.items()}, lqg=lqg, QR=QR,
                             meta=dict(meta or {}, n_trials=T, n_steps=N, dt=dt))

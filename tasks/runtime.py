@@ -81,6 +81,22 @@ def lqg_state(lqg: LQGModel, qpos, qvel, act, muscle, delay_states: dict, target
     return x
 
 
+class _RowProduct:
+    """``out = x @ D`` for rows x (trials, k); a copy of columns where D is a block of the identity,
+    x @ D = x[:, i:i + j] (a hard delay's shift and its read-out, a filter chain's read-out)."""
+
+    def __init__(self, D: np.ndarray):
+        self.D, self.shape = np.ascontiguousarray(D), D.shape
+        k, j = D.shape
+        self.cols = next((slice(i, i + j) for i in range(k - j + 1) if np.array_equal(D, np.eye(k, j, -i))), None)
+
+    def __call__(self, x: np.ndarray, out: np.ndarray) -> None:
+        if self.cols is None:
+            np.matmul(x, self.D, out=out)
+        else:
+            np.copyto(out, x[:, self.cols])
+
+
 def _as_slice(rows):
     """Contiguous sensor rows as a slice (a view), else the index array (a gather)."""
     rows = np.asarray(rows)
@@ -112,7 +128,12 @@ def check_gates(lqg: LQGModel, gates, duration: float) -> None:
 
 
 class Sensorimotor:
-    """The body's side of the loop for ``n_trials`` trials of ``lqg``'s plant."""
+    """The body's side of the loop for ``n_trials`` trials of ``lqg``'s plant.
+
+    Each modality's delay system z' = Ad z + Bd s, y = Hd z + Fd s runs as two products of
+    its stacked row [z s] (trials, nz + p): y = [z s] Dy, z' = [z s] Dz, with z' written
+    straight into the next row. The rows are preallocated, per modality, and used in turn (see
+    :meth:`start`). ``z`` holds views of the current rows."""
 
     def __init__(self, lqg: LQGModel, model, n_trials: int, *, perturbations=(), hand_sites=None):
         if model.nu != lqg.lin.B.shape[1] or model.nv != lqg.lin.blocks["qvel"].stop - lqg.lin.blocks["qvel"].start:
@@ -138,36 +159,70 @@ class Sensorimotor:
                 self.hand_vel_rows[pz.site] = sensor_slice(model, f"{pz.site}_vel")
             self.perturbations.append((pz, bid))
         lin = lqg.lin
-        self._read = [(sm, _as_slice(r), lin.s0[r], sysm)
-                      for sm, r, sysm in zip(lqg.sensor_models, lqg.sensor_rows, lqg.delay_systems)]
+        self._read = []  # per modality: its columns of y, MuJoCo sensor rows, s0, Dy, Dz, noise s.d.
+        for sm, r, cols, (Ad, Bd, Hd, Fd) in zip(lqg.sensor_models, lqg.sensor_rows, lqg.modality_columns(),
+                                                 lqg.delay_systems):
+            Dy, Dz = _RowProduct(np.vstack([Hd.T, Fd.T])), _RowProduct(np.vstack([Ad.T, Bd.T]))
+            sd = np.asarray(sm.noise_sd, float) if any(sm.noise_sd) else None
+            self._read.append((cols, _as_slice(r), lin.s0[r], Dy, Dz, sd))
         self.force = {pz.site: np.zeros((self.T, 3)) for pz, _ in self.perturbations}
         self._M = lqg.motor_noise.M(lqg.m)  # the motor-noise matrices, formed once
 
-    def start(self, arrays: PlantArrays) -> None:
-        """Begin trials at the current state: delay states at rest, muscle stage at zero."""
-        self.arrays = arrays
-        self.z = [sm.start(arrays.sdata[:, r] - s0r, self.dt) for sm, r, s0r, _ in self._read]
+    def start(self, arrays: PlantArrays, rows: int = 2) -> None:
+        """Begin trials at the current state: delay states at rest, muscle stage at zero.
+        ``rows``: how many [z s] rows to keep, used in turn (2: now and next; the batched closed
+        loop keeps one per time step, its record of the delay states, :attr:`history`)."""
+        self.arrays, self._n_rows = arrays, max(int(rows), 2)
+        self._rows, self._noise, self.z = [], [], []
+        for (cols, r, s0r, Dy, Dz, sd), sm in zip(self._read, self.lqg.sensor_models):
+            buf = np.empty((self._n_rows, self.T, Dz.shape[0]))  # [z s] per step
+            z = buf[0, :, :Dz.shape[1]]
+            z[:] = sm.start(arrays.sdata[:, r] - s0r, self.dt)
+            self._rows.append(buf)
+            self._noise.append(np.empty((self.T, Dy.shape[1])))
+            self.z.append(z)
+        self._cur = 0
         self.g = np.zeros((self.T, self.model.nu))
 
-    def sense(self, rng: np.random.Generator) -> np.ndarray:
-        """What the controller receives now, y (T, p); advances the sensory delay states."""
-        sd = self.arrays.sdata
-        ys = []
-        for i, (sm, r, s0r, sysm) in enumerate(self._read):
-            yi, self.z[i] = sm.observe(self.z[i], sd[:, r] - s0r, rng, self.dt, system=sysm)
-            ys.append(yi)
-        return ys[0] if len(ys) == 1 else np.hstack(ys)
+    @property
+    def history(self) -> list:
+        """Per modality, the delay states z of every row, (rows, T, nz)."""
+        return [buf[:, :, :z.shape[1]] for buf, z in zip(self._rows, self.z)]
 
-    def act(self, u: np.ndarray, rng: np.random.Generator, time: float) -> np.ndarray:
+    def sense(self, rng: np.random.Generator, out: np.ndarray | None = None) -> np.ndarray:
+        """What the controller receives now, y (T, p) (written into ``out`` if given); advances
+        the sensory delay states."""
+        y = np.empty((self.T, self.lqg.p)) if out is None else out
+        sd, cur = self.arrays.sdata, self._cur
+        nxt = (cur + 1) % self._n_rows
+        for i, (cols, r, s0r, Dy, Dz, noise_sd) in enumerate(self._read):
+            nz, zs = Dz.shape[1], self._rows[i][cur]
+            np.subtract(sd[:, r], s0r, out=zs[:, nz:])
+            yi = y[:, cols]
+            Dy(zs, out=yi)
+            if noise_sd is not None:
+                noise = self._noise[i]
+                rng.standard_normal(out=noise)
+                noise *= noise_sd
+                yi += noise
+            self.z[i] = self._rows[i][nxt, :, :nz]
+            Dz(zs, out=self.z[i])
+        self._cur = nxt
+        return y
+
+    def act(self, u: np.ndarray, rng: np.random.Generator, time: float, out: np.ndarray | None = None) -> np.ndarray:
         """Send commands u (T, m): motor noise, muscle stage, ``ctrl``; perturbations into
-        ``xfrc_applied``. Returns the noisy commands."""
+        ``xfrc_applied``. Returns the noisy commands (written into ``out`` if given)."""
         lqg, a = self.lqg, self.arrays
         un = lqg.motor_noise.apply(u, rng, self._M)
+        if out is not None:
+            out[:] = un
+            un = out
         if lqg.muscle is not None:
-            a.ctrl[:] = lqg.lin.ctrl0 + self.g
+            np.add(lqg.lin.ctrl0, self.g, out=a.ctrl)
             self.g = lqg.muscle.apply(self.g, un, self.dt)
         else:
-            a.ctrl[:] = lqg.lin.ctrl0 + un
+            np.add(lqg.lin.ctrl0, un, out=a.ctrl)
         if self.perturbations:
             a.xfrc[:] = 0.0
             for F in self.force.values():  # the record: the sum of the forces at each site
@@ -189,7 +244,13 @@ class Sensorimotor:
 
 class Estimator:
     """The controller's side: x̂ for ``n_trials`` trials, driven by ``policy`` (``.L``, ``.K``,
-    optional ``.l``; time-varying (N-1, ...) or stationary 2-D) with ``internal``'s A, B, H."""
+    optional ``.l``; time-varying (N-1, ...) or stationary 2-D) with ``internal``'s A, B, H.
+
+    The update x̂' = x̂ (A - K H)' + u B' + y K' is one product [x̂ u y] G of the row
+    [x̂ u y] (trials, n + m + p) with the stacked gains G = [(A - K H)'; B'; K'] (formed once
+    for every step), x̂' written straight into the next row. The rows are preallocated and
+    used in turn (see :meth:`reset`). ``xhat`` is a view of the current row; ``u_slot`` and
+    ``y_slot`` are its u and y, for the step's command and reading to be written into."""
 
     def __init__(self, internal: LQGModel, policy, n_trials: int):
         L, K = np.asarray(policy.L), np.asarray(policy.K)
@@ -201,37 +262,57 @@ class Estimator:
         self.K = K
         self._Lt = np.ascontiguousarray(-np.swapaxes(L, -1, -2))  # u = x̂ @ (-L')
         l = getattr(policy, "l", None)
-        self._l = np.zeros((1, m)) if l is None else np.atleast_2d(np.asarray(l))
-        self._Bt = np.ascontiguousarray(internal.B.T)
-        self._F_stat = self._filter(K) if K.ndim == 2 else None
+        self._l = None if l is None or not np.any(l) else np.atleast_2d(np.asarray(l))  # None: no offset
+        self._G = self._gains(K)  # (n+m+p, n), or (N-1, n+m+p, n) for time-varying K
         prob = getattr(policy, "problem", None)
         self.x1 = prob.x1 if prob is not None and prob.n == n else internal.x0  # initial estimate
         self.steps = L.shape[0] + 1 if L.ndim == 3 else None
+        self.history = np.empty((2, self.T, n + m + p))  # the rows [x̂ u y]
         self.reset()
 
-    def _filter(self, Kt):
-        A, H = self.internal.A, self.internal.H
-        return np.ascontiguousarray((A - Kt @ H).T), np.ascontiguousarray(Kt.T)
+    def _gains(self, K):
+        """G = [(A - K H)'; B'; K'] for K (n, p) or a stack (..., n, p)."""
+        A, B, H = self.internal.A, self.internal.B, self.internal.H
+        lead = K.shape[:-2]
+        return np.concatenate([np.swapaxes(A - K @ H, -1, -2), np.broadcast_to(B.T, lead + B.T.shape),
+                               np.swapaxes(K, -1, -2)], axis=-2)
 
-    def reset(self) -> None:
-        self.xhat = np.tile(self.x1, (self.T, 1))
+    def _use_row(self, i: int) -> None:
+        n, m = self.internal.n, self.internal.m
+        self._cur, row = i, self.history[i]
+        self.xhat, self.u_slot, self.y_slot = row[:, :n], row[:, n:n + m], row[:, n + m:]
 
-    def control(self, t: int) -> np.ndarray:
-        """u (T, m) at step t."""
+    def reset(self, rows: int | None = None) -> None:
+        """Start again from x̂ = x1 in the first row. ``rows``: how many [x̂ u y] rows to keep
+        from now on, used in turn (at first 2: now and next; the batched closed loop keeps one
+        per time step, its record of x̂, u and y, :attr:`history`)."""
+        if rows is not None:
+            self.history = np.empty((max(int(rows), 2),) + self.history.shape[1:])
+        self._use_row(0)
+        self.xhat[:] = self.x1
+
+    def control(self, t: int, out: np.ndarray | None = None) -> np.ndarray:
+        """u (T, m) at step t (written into ``out`` if given)."""
         Lt = self._Lt if self._Lt.ndim == 2 else self._Lt[t]
-        return self.xhat @ Lt + self._l[min(t, len(self._l) - 1)]
+        u = np.matmul(self.xhat, Lt, out=out)
+        if self._l is not None:
+            u += self._l[min(t, len(self._l) - 1)]
+        return u
 
     def update(self, u: np.ndarray, y: np.ndarray, t: int, available: np.ndarray | None = None) -> None:
         """x̂ ← x̂ (A - K H)' + u B' + y K'; ``available`` (p,) bool masks gated sensed values."""
-        Kt = self.K if self.K.ndim == 2 else self.K[t]
         if available is not None and not available.all():
-            Kt = Kt * available[None, :]
-            F, KT = self._filter(Kt)
-        elif self._F_stat is not None:
-            F, KT = self._F_stat
+            Kt = self.K if self.K.ndim == 2 else self.K[t]
+            G = self._gains(Kt * available[None, :])
         else:
-            F, KT = self._filter(Kt)
-        self.xhat = self.xhat @ F + u @ self._Bt + y @ KT
+            G = self._G if self._G.ndim == 2 else self._G[t]
+        row = self.history[self._cur]
+        if u is not self.u_slot:
+            self.u_slot[:] = u
+        if y is not self.y_slot:
+            self.y_slot[:] = y
+        self._use_row((self._cur + 1) % len(self.history))
+        np.matmul(row, G, out=self.xhat)
 
     def move_target(self, name: str, delta: np.ndarray, trials=None) -> None:
         """The seen target moved: shift the estimate's target block (for ``trials`` mask)."""
