@@ -97,14 +97,60 @@ class SensorModel:
 
     def observe(self, z: np.ndarray, s: np.ndarray, rng: np.random.Generator, dt: float,
                 system=None):
-        """The noisy delayed reading y (trials, p) and the next delay state, from readings s."""
-        Ad, Bd, Hd, Fd = system or self.delay_system(dt)
-        # zero blocks are skipped: a hard delay has no feedthrough Fd, no delay has no state z
-        y = s @ Fd.T if z.shape[1] == 0 else (z @ Hd.T if not Fd.any() else z @ Hd.T + s @ Fd.T)
-        if any(self.noise_sd):
-            y += rng.standard_normal(y.shape) * self._sd
-        z_next = z if z.shape[1] == 0 else z @ Ad.T + s @ Bd.T
+        """The noisy delayed reading y (trials, p) and the next delay state, from readings s
+        (one step of :meth:`runner`, which the closed loop uses in place)."""
+        run = self.runner(dt, system)
+        row = np.hstack([z, s])
+        y = np.empty((z.shape[0], self.p))
+        z_next = np.empty_like(z)
+        run.step(row, rng, y, z_next)
         return y, z_next
+
+    def runner(self, dt: float, system=None) -> "DelayRunner":
+        """The run-time form of this sensor's delay system and noise (see :class:`DelayRunner`)."""
+        return DelayRunner(system or self.delay_system(dt), self.noise_sd)
+
+
+class _RowProduct:
+    """``out = x @ D`` for rows x (trials, k); a copy of columns where D is a block of the
+    identity, x @ D = x[:, i:i + j] (a hard delay's shift and its read-out, a filter chain's
+    read-out)."""
+
+    def __init__(self, D: np.ndarray):
+        self.D, self.shape = np.ascontiguousarray(D), D.shape
+        k, j = D.shape
+        self.cols = next((slice(i, i + j) for i in range(k - j + 1) if np.array_equal(D, np.eye(k, j, -i))), None)
+
+    def __call__(self, x: np.ndarray, out: np.ndarray) -> None:
+        if self.cols is None:
+            np.matmul(x, self.D, out=out)
+        else:
+            np.copyto(out, x[:, self.cols])
+
+
+class DelayRunner:
+    """A sensor's delay system z' = Ad z + Bd s, y = Hd z + Fd s + noise, run on stacked rows
+    [z s] (trials, nz + p) as two products, y = [z s] Dy and z' = [z s] Dz, written into given
+    arrays (no temporaries in the closed loop's hot loop)."""
+
+    def __init__(self, system, noise_sd):
+        Ad, Bd, Hd, Fd = system
+        self.Dy = _RowProduct(np.vstack([Hd.T, Fd.T]))
+        self.Dz = _RowProduct(np.vstack([Ad.T, Bd.T]))
+        self.nz, self.p = Ad.shape[0], Hd.shape[0]
+        self.sd = np.asarray(noise_sd, float) if any(noise_sd) else None
+
+    def step(self, row: np.ndarray, rng: np.random.Generator, y: np.ndarray, z_next: np.ndarray,
+             noise: np.ndarray | None = None) -> None:
+        """From ``row`` = [z s] write the noisy reading into ``y`` (trials, p) and the next
+        delay state into ``z_next`` (trials, nz); ``noise``: optional (trials, p) scratch."""
+        self.Dy(row, out=y)
+        if self.sd is not None:
+            noise = np.empty(y.shape) if noise is None else noise
+            rng.standard_normal(out=noise)
+            noise *= self.sd
+            y += noise
+        self.Dz(row, out=z_next)
 
 
 @dataclass(frozen=True)

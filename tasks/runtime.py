@@ -81,22 +81,6 @@ def lqg_state(lqg: LQGModel, qpos, qvel, act, muscle, delay_states: dict, target
     return x
 
 
-class _RowProduct:
-    """``out = x @ D`` for rows x (trials, k); a copy of columns where D is a block of the identity,
-    x @ D = x[:, i:i + j] (a hard delay's shift and its read-out, a filter chain's read-out)."""
-
-    def __init__(self, D: np.ndarray):
-        self.D, self.shape = np.ascontiguousarray(D), D.shape
-        k, j = D.shape
-        self.cols = next((slice(i, i + j) for i in range(k - j + 1) if np.array_equal(D, np.eye(k, j, -i))), None)
-
-    def __call__(self, x: np.ndarray, out: np.ndarray) -> None:
-        if self.cols is None:
-            np.matmul(x, self.D, out=out)
-        else:
-            np.copyto(out, x[:, self.cols])
-
-
 def _as_slice(rows):
     """Contiguous sensor rows as a slice (a view), else the index array (a gather)."""
     rows = np.asarray(rows)
@@ -130,10 +114,10 @@ def check_gates(lqg: LQGModel, gates, duration: float) -> None:
 class Sensorimotor:
     """The body's side of the loop for ``n_trials`` trials of ``lqg``'s plant.
 
-    Each modality's delay system z' = Ad z + Bd s, y = Hd z + Fd s runs as two products of
-    its stacked row [z s] (trials, nz + p): y = [z s] Dy, z' = [z s] Dz, with z' written
-    straight into the next row. The rows are preallocated, per modality, and used in turn (see
-    :meth:`start`). ``z`` holds views of the current rows."""
+    Each modality's delay system runs through its sensor model's
+    :class:`~mjofc.models.sensors.DelayRunner` on the stacked row [z s] (trials, nz + p), with
+    z' written straight into the next row. The rows are preallocated, per modality, and used in
+    turn (see :meth:`start`). ``z`` holds views of the current rows."""
 
     def __init__(self, lqg: LQGModel, model, n_trials: int, *, perturbations=(), hand_sites=None):
         if model.nu != lqg.lin.B.shape[1] or model.nv != lqg.lin.blocks["qvel"].stop - lqg.lin.blocks["qvel"].start:
@@ -159,12 +143,10 @@ class Sensorimotor:
                 self.hand_vel_rows[pz.site] = sensor_slice(model, f"{pz.site}_vel")
             self.perturbations.append((pz, bid))
         lin = lqg.lin
-        self._read = []  # per modality: its columns of y, MuJoCo sensor rows, s0, Dy, Dz, noise s.d.
-        for sm, r, cols, (Ad, Bd, Hd, Fd) in zip(lqg.sensor_models, lqg.sensor_rows, lqg.modality_columns(),
-                                                 lqg.delay_systems):
-            Dy, Dz = _RowProduct(np.vstack([Hd.T, Fd.T])), _RowProduct(np.vstack([Ad.T, Bd.T]))
-            sd = np.asarray(sm.noise_sd, float) if any(sm.noise_sd) else None
-            self._read.append((cols, _as_slice(r), lin.s0[r], Dy, Dz, sd))
+        self._read = []  # per modality: its columns of y, MuJoCo sensor rows, s0, the sensor's runner
+        for sm, r, cols, sysm in zip(lqg.sensor_models, lqg.sensor_rows, lqg.modality_columns(),
+                                     lqg.delay_systems):
+            self._read.append((cols, _as_slice(r), lin.s0[r], sm.runner(self.dt, sysm)))
         self.force = {pz.site: np.zeros((self.T, 3)) for pz, _ in self.perturbations}
         self._M = lqg.motor_noise.M(lqg.m)  # the motor-noise matrices, formed once
 
@@ -174,12 +156,12 @@ class Sensorimotor:
         loop keeps one per time step, its record of the delay states, :attr:`history`)."""
         self.arrays, self._n_rows = arrays, max(int(rows), 2)
         self._rows, self._noise, self.z = [], [], []
-        for (cols, r, s0r, Dy, Dz, sd), sm in zip(self._read, self.lqg.sensor_models):
-            buf = np.empty((self._n_rows, self.T, Dz.shape[0]))  # [z s] per step
-            z = buf[0, :, :Dz.shape[1]]
+        for (cols, r, s0r, run), sm in zip(self._read, self.lqg.sensor_models):
+            buf = np.empty((self._n_rows, self.T, run.nz + run.p))  # [z s] per step
+            z = buf[0, :, :run.nz]
             z[:] = sm.start(arrays.sdata[:, r] - s0r, self.dt)
             self._rows.append(buf)
-            self._noise.append(np.empty((self.T, Dy.shape[1])))
+            self._noise.append(np.empty((self.T, run.p)))
             self.z.append(z)
         self._cur = 0
         self.g = np.zeros((self.T, self.model.nu))
@@ -195,18 +177,11 @@ class Sensorimotor:
         y = np.empty((self.T, self.lqg.p)) if out is None else out
         sd, cur = self.arrays.sdata, self._cur
         nxt = (cur + 1) % self._n_rows
-        for i, (cols, r, s0r, Dy, Dz, noise_sd) in enumerate(self._read):
-            nz, zs = Dz.shape[1], self._rows[i][cur]
-            np.subtract(sd[:, r], s0r, out=zs[:, nz:])
-            yi = y[:, cols]
-            Dy(zs, out=yi)
-            if noise_sd is not None:
-                noise = self._noise[i]
-                rng.standard_normal(out=noise)
-                noise *= noise_sd
-                yi += noise
-            self.z[i] = self._rows[i][nxt, :, :nz]
-            Dz(zs, out=self.z[i])
+        for i, (cols, r, s0r, run) in enumerate(self._read):
+            zs = self._rows[i][cur]
+            np.subtract(sd[:, r], s0r, out=zs[:, run.nz:])
+            self.z[i] = self._rows[i][nxt, :, :run.nz]
+            run.step(zs, rng, y[:, cols], self.z[i], self._noise[i])   # the sensor model's own step
         self._cur = nxt
         return y
 
