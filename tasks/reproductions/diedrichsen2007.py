@@ -449,7 +449,7 @@ def _figS3_figure(ctx, metrics):
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     plot_s3(axes, metrics)
     fig.suptitle("Fig. S3: stiffer arm, more within-hand and less between-hand correction "
-                 f"(grey: fitted {STIFFNESS:g} N/m)")
+                 f"(grey: the paper's fit, {STIFFNESS:g} N/m)")
     ctx.save_figure(fig, "figS3")
 
 

@@ -326,5 +326,5 @@ def figS3_figure(ctx, metrics, euclidean):
     for col, (model, m) in enumerate((("Euclidean", euclidean), ("MuJoCo", metrics))):
         euclid.plot_s3(axes[:, col], m, title=model)
     fig.suptitle("Fig. S3, Euclidean model and MuJoCo pair: stiffer arm, more within-hand and less between-hand "
-                 f"correction\n(noise-free; grey: fitted {STIFFNESS:g} N/m)")
+                 f"correction\n(noise-free; grey: the paper's fit, {STIFFNESS:g} N/m)")
     ctx.save_figure(fig, "figS3_mujoco")

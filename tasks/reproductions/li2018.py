@@ -455,7 +455,8 @@ def _plot_fig3(ctx, stop, end, groups):
             ax.set_title(f"{title}, {when}\ns.d. (mm): {sds}", fontsize=9)
             if col == 0:
                 ax.set_ylabel("end-point error (cm)")
-    fig.suptitle("Fig. 3: end-point accuracy, fast versus slow trials (left: the claim's end points)")
+    fig.suptitle("Fig. 3: end-point accuracy, fast versus slow trials. Left (the claim): at each trial's movement "
+                 "end, the gap shrinks for slow trials;\nright: at 1 s it does not")
     fig.tight_layout()
     ctx.save_figure(fig, "fig3")
 
@@ -901,13 +902,14 @@ def _plot_fig10(ctx, conds, res, expected, ex):
     axes[0].set_xlabel("x (m)"), axes[0].set_ylabel("y (m)")
     axes[0].set_title("(a) mean paths")
     axes[1].set_xlabel("time (s)"), axes[1].set_ylabel("mean speed (cm/s)")
-    axes[1].set_xscale("symlog", linthresh=1.0)
     axes[1].set_title("(b) mean speed")
     axes[2].set_xlabel("time (s)"), axes[2].set_ylabel("corrective distance (cm)")
-    axes[2].set_xscale("symlog", linthresh=1.0)
     axes[2].set_title("(c) along the jump axis, to the duration criterion")
+    for ax in axes[1:]:
+        ax.axvspan(0, PM_WINDOW, color="0.92", zorder=0)   # where the Monte-Carlo averages run
     for ax in axes:
         ax.legend(fontsize=8)
     fig.suptitle(f"Fig. 10: solid = expected path, dotted = mean of {ctx.trials} {ctx.plant}-plant trials over "
-                 f"{PM_WINDOW} s (printed point-mass parameters)")
+                 f"{PM_WINDOW} s (grey); printed point-mass parameters: the reach lasts ≈ "
+                 f"{max(m['duration_ms'] or 0 for m in ex) / 1e3:.0f} s, not ≈ 1 s (module docstring)")
     ctx.save_figure(fig, "fig10")

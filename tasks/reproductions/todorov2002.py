@@ -151,8 +151,12 @@ def fig1(ctx):
         ax.plot([-1, 3], [3, -1], color="tab:blue", lw=1, label="$x_1 + x_2 = X^*$")
         e = p["a"] * probe.sum(1) - p["X_star"]
         du = np.repeat(-e[:, None] / 2, 2, 1) if name == "optimal" else p["X_star"] / 2 - p["a"] * probe
-        ax.quiver(probe[:, 0], probe[:, 1], du[:, 0], du[:, 1], angles="xy", scale_units="xy", scale=1,
-                  color="tab:red", width=0.006)
+        # the effect of the control at four initial states (paper: "scaled by 0.9 for clarity"):
+        # from the uncontrolled end state a·x to a·x + 0.9 u
+        passive = p["a"] * probe
+        ax.plot(probe[:, 0], probe[:, 1], "o", color="tab:red", mfc="none", ms=4, label="probe states x")
+        ax.quiver(passive[:, 0], passive[:, 1], 0.9 * du[:, 0], 0.9 * du[:, 1], angles="xy", scale_units="xy",
+                  scale=1, color="tab:red", width=0.006, label="control effect: a·x → a·x + 0.9 u")
         ax.set_title(f"{name} law: aspect ratio {metrics[name + '_aspect_ratio']:.2f}")
         ax.set_xlim(-1.5, 3.5), ax.set_ylim(-1.5, 3.5), ax.set_aspect("equal")
         ax.set_xlabel("$x_1$"), ax.set_ylabel("$x_2$")

@@ -652,7 +652,8 @@ def _fig_sim8(ctx, var_cm, sweep):
             label="matched mean")
     ax.plot([1, 20], [0.9, 0.22], "r^", label="paper (M = 1, 20)")
     ax.set_xlabel("M"), ax.set_ylabel("cost optimal / cost joint tracking"), ax.legend(fontsize=7)
-    ax.set_title("Sim 8: cost ratio", fontsize=10)
+    ax.set_title("Sim 8: cost ratio (literal tracker; a tracker whose mean matches\n"
+                 "the task-optimal mean costs about the same: the fall is the mean mismatch)", fontsize=8)
     ax = axes[2]
     ax.plot(Ms, [1e4 * s["observed"] for s in sweep], "ko-", label="observed")
     ax.plot(Ms, [1e4 * s["reshuffled"] for s in sweep], "o--", color="0.5", label="reshuffled")

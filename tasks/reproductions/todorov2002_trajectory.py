@@ -577,7 +577,7 @@ def sim5_6(ctx):
             [np.corrcoef(pos[:, k, i], pos[:, -1, i])[0, 1] for i in range(2)]))
 
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 4, figsize=(18, 4.2))
+    fig, axes = plt.subplots(1, 5, figsize=(23, 4.4), gridspec_kw={"wspace": 0.35})
     colors = {"optimal": "k", "tracking": "tab:red"}
     for ax, (name, tr) in zip(axes[:2], trials.items()):
         pos = tr.x[:, :, P]
@@ -588,8 +588,9 @@ def sim5_6(ctx):
         ax.plot(*RELEASE_AT, "o", mfc="none", mec="tab:orange", ms=12, label="release region")
         ax.plot(*HAND_START, "s", color="k", label="start")
         ax.set_aspect("equal"), ax.set_xlabel("x (m)"), ax.set_ylabel("y (m)")
-        ax.set_title(f"{name}: ball error {metrics[f'ball_error_{name}'] * 100:.1f} cm rms "
-                     "(dots: release)", fontsize=9)
+        ax.set_title(f"{name}: ball error {metrics[f'ball_error_{name}'] * 100:.1f} cm rms = bias "
+                     f"{metrics[f'ball_bias_{name}'] * 100:.1f} ⊕ s.d. {metrics[f'ball_sd_{name}'] * 100:.1f} cm\n"
+                     "(dots: hand at release)", fontsize=9)
         ax.legend(fontsize=7, loc="upper left")
     w0, w1 = step_of(FIG4_WINDOW_MS[0]), step_of(FIG4_WINDOW_MS[1])
     t_ms = ms_of(np.arange(w0, w1 + 1))
@@ -597,13 +598,19 @@ def sim5_6(ctx):
         d_ = st[name]["det"][w0:w1 + 1]
         axes[2].plot(t_ms, d_ / d_.max(), color=colors[name], lw=2, label=name)
         axes[3].plot(t_ms, st[name]["corr"][w0:w1 + 1], color=colors[name], lw=2, label=name)
+        # absolute: the generalized s.d. det(Σ)^(1/4) (cm) over the whole movement
+        axes[4].plot(ms_of(np.arange(len(st[name]["det"]))), 100 * st[name]["det"] ** 0.25,
+                     color=colors[name], lw=2, label=name)
+    axes[4].axvspan(FIG4_WINDOW_MS[0], FIG4_WINDOW_MS[1], color="0.92", zorder=0, label="Fig. 4b window")
+    axes[4].set_ylabel("positional s.d., det(Σ)^(1/4) (cm)")
+    axes[4].set_title("absolute spread over the whole movement", fontsize=9)
     for ax in axes[2:]:
         ax.axvline(RELEASE_MS, color="tab:orange", ls="--", lw=1)
         ax.set_xlabel("time (ms)")
         ax.legend(fontsize=8)
     axes[2].set_ylabel("positional variance (det, peak = 1)")
     axes[3].set_ylabel("correlation with end point")
-    axes[2].set_title("Fig. 4b: variance (exact moments)", fontsize=9)
+    axes[2].set_title("Fig. 4b: variance, each normalized to its peak in the window (exact)", fontsize=9)
     axes[3].set_title("Fig. 4b: correlation with the end point (exact)", fontsize=9)
     fig.suptitle("Sims 5–6 (Fig. 4): throwing, task-optimal versus trajectory-tracking control")
     ctx.save_figure(fig, "sim5_6")
