@@ -23,6 +23,7 @@ from .. import models
 from ..controllers.lqg import FiniteHorizonPolicy, solve_finite_horizon
 from ..models.linearize import linearize, site_ik
 from ..models.lqg_model import LQGModel, assemble
+from ..models import telescopic_pole
 from ..models.sensors import MotorNoise, MuscleStage, SensorModel
 
 __all__ = ["Reach", "arm_reach", "lateral_direction", "point_mass_reach", "single_joint_reach",
@@ -145,11 +146,13 @@ def single_joint_reach(target_angle: float = 0.5, duration: float = 0.6, *, moto
 
 
 def pole_targets(M: int = 3, *, times=(0.25, 0.5, 0.75, 1.0), offsets=(0.3, 0.3, -0.3, 0.0),
-                 sigma: float = 0.5, effort: float = 2e-5) -> Reach:
+                 sigma: float = 0.5, effort: float | None = None) -> Reach:
     """Todorov & Jordan 2002 Sim 7 on the MJCF telescopic pole: the end effector passes targets
     P + offsets at ``times`` (P = 0.3·M, the start height; offsets as printed in Suppl. §3).
-    σs = σu = 0.5 (motor noise 50 % per actuator), r = 0.00002, no extra delay; sensors: the
-    length, velocity and force of every actuator."""
+    σs = σu = 0.5 (motor noise 50 % per actuator), no extra delay; sensors: the length,
+    velocity and force of every actuator. ``effort``: r of R = r/T·I on ``ctrl`` (newtons);
+    default T&J's r = 0.00002 on their u, which is (1 − e^{−Δt/τ}) ≈ 0.221 times our ctrl
+    (their filter f' = e^{−Δt/τ} f + u has no unit DC gain), i.e. r = 0.00002 · 0.221²."""
     model = models.load("telescopic_pole", M=M)
     lin = linearize(model, "start")
     elems = models.actuator_names(model)
@@ -166,6 +169,8 @@ def pole_targets(M: int = 3, *, times=(0.25, 0.5, 0.75, 1.0), offsets=(0.3, 0.3,
     for t, off in zip(times, offsets):
         E = lqg.error("hand_pos", P + off, [2])
         Q[int(round(t / dt))] += scale * E.T @ E
+    if effort is None:
+        effort = 2e-5 * (1 - np.exp(-dt / telescopic_pole.TAU)) ** 2
     policy = _solve(lqg, Q, effort / N * np.eye(model.nu))
     heights = P + np.asarray(offsets)
     world = np.column_stack([np.zeros(len(heights)), np.zeros(len(heights)), heights])

@@ -136,8 +136,9 @@ def test_mean_target_jacobian_matches_finite_differences_and_matching_converges(
     matched, targets, err, solves = tp.matched_tracking(prob, E, times, desired, c, w)
     assert err < 1e-9 and solves <= 6
     assert np.abs(matched.x_mean[times] @ E.T - desired).max() < 1e-9
-    # the literal tracker sags: its mean misses its own targets by centimetres
-    assert np.abs(pol.x_mean[times] @ E.T - desired).max() > 0.02
+    # the literal tracker sags: its mean misses its own targets by more than a centimetre
+    # (1.3 cm here; exact, noise-free mean), a thousand times the matched tracker's miss
+    assert np.abs(pol.x_mean[times] @ E.T - desired).max() > 0.01
 
 
 def test_sim8_claims(tmp_path):
@@ -152,8 +153,9 @@ def test_sim8_claims(tmp_path):
     assert max(m["mean_deviation_own_level_matched"].values()) < 1e-6
     assert m["M_values"] == list(tp.SWEEP_M_QUICK)
     assert m["observed_ee_var_vs_M"][0] == pytest.approx(m["reshuffled_ee_var_vs_M"][0])  # M = 1: one joint
-    # with matched means the tracking controller is almost as good: the literal ratio is bias
-    assert all(0.99 < r < 1 for r in m["cost_ratio_vs_M_matched"])
+    # with matched means the tracking controller is almost as good (exact costs: 0.968–0.972 over
+    # M = 1…20): most of the literal ratio's fall is the tracker's mean mismatch
+    assert all(0.95 < r < 1 for r in m["cost_ratio_vs_M_matched"])
 
 
 # --- Sim 9 pieces ---------------------------------------------------------------------------

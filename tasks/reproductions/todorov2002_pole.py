@@ -14,9 +14,11 @@ the number of time points; task error scale 1/(P + 2) for P positional constrain
 
 **Units of u.** The control u is MuJoCo's ``ctrl``: the commanded element force in newtons (the
 actuator has unit DC gain, force' = (u − force)/τ). In T&J's discrete model u enters the filter
-directly, f[t+1] = e^{−Δt/τ} f[t] + u[t], so their u is (1 − e^{−Δt/τ}) = 0.221 times ours and,
-with r = 0.00002 kept as printed, effort here costs 1/0.221² ≈ 20 times more per unit of force
-than in the paper. The multiplicative noise is relative (50 % of u) and the same in both.
+directly, f[t+1] = e^{−Δt/τ} f[t] + u[t], so their u is (1 − e^{−Δt/τ}) = 0.221 times ours.
+The printed r = 0.00002 is on their u, so here R = r·0.221²/T·I (:data:`EFFORT_R`): the same
+model. (Session 1 kept r on our ctrl, 20 times dearer effort; the mean end effector then missed
+the Sim 7 targets by 5–8 cm, the "unrealistic negative biases" the notes chose r to avoid; now
+by 4–5 mm.) The multiplicative noise is relative (50 % of u) and the same in both.
 
 Time: index k of the N time points is at k·10 ms (k = 0 is the start), as in ``pole_targets``.
 
@@ -41,8 +43,9 @@ Choices (where the paper leaves a number open; each is a module constant):
   (Suppl. §2's order-of-magnitude weight for forces); Tar = the Sim 7 task. The main text says
   the five controllers "had identical average behavior": tracking the mean trajectory literally
   does not give that here (at M = 2 the tracking controllers' means miss the task-optimal mean
-  by 5–8 cm (Jnt, Trj) and 6.6 N (Frc): they sag under gravity, since the effort of holding the
-  masses up dominates the small per-step tracking weight), so the targets are *adjusted* until
+  by 1.3–1.4 cm (Jnt, Trj) and 1.3 N (Frc), growing with M: they sag under gravity, since the
+  effort of holding the masses up weighs against the small per-step tracking weight), so the
+  targets are *adjusted* until
   each controller's mean of the tracked level equals the task-optimal mean (to 1e-9) — Suppl.
   §4's iterative target adjustment, solved exactly: for fixed filter gains the mean is an
   affine function of the targets (:func:`mean_target_jacobian`); chord-Newton steps (the first
@@ -99,12 +102,14 @@ from ...controllers.open_loop import open_loop_policy, optimal_open_loop
 from ..closed_loop import run_closed_loop
 from ..executor import run_map
 from ..reaching import pole_targets
+from ...models.telescopic_pole import TAU as POLE_TAU
 from . import Claim, reproduction
 
 # --- parameters (Suppl. §2–3; choices in the module docstring) ----------------------------
 DT = 0.01                              # s
 SIGMA = 0.5                            # σs = σu (Sims 7–10)
-EFFORT_R = 2e-5                        # r; R = r/T·I
+U_SCALE = 1 - np.exp(-DT / POLE_TAU)   # T&J's u per newton of our ctrl (0.221; module docstring)
+EFFORT_R = 2e-5 * U_SCALE ** 2         # r = 0.00002 on T&J's u, expressed on our ctrl; R = r/T·I
 TARGET_TIMES = (0.25, 0.5, 0.75, 1.0)  # s (Sim 7)
 TARGET_OFFSETS = (0.3, 0.3, -0.3, 0.0)  # m about P = 0.3·M, as printed
 SIM7_M = (3, 10)
@@ -730,6 +735,11 @@ def sim7(ctx):
         metrics[f"x{k + 1}_sd_M3"] = float(s3["jnt_sd"][1:, k].mean())
     metrics["ee_mean_range_M3"] = float(np.ptp(s3["ee_mean"]))
     metrics["ee_sd_M3"] = float(s3["ee_sd"][1:].mean())
+    # where the mean end effector passes the targets: the effort cost shrinks each excursion
+    # toward the start (the printed weights; reported, not claimed)
+    ee_at = s3["ee_mean"][target_steps()]
+    metrics["ee_mean_at_targets_M3"] = [float(v) for v in ee_at]
+    metrics["ee_target_miss_M3"] = [float(v) for v in ee_at - (0.3 * 3 + np.array(TARGET_OFFSETS))]
     metrics["rank_over_time_M10"] = [int(v) for v in st[10]["rank"]]
     metrics["rank_over_time_M3"] = [int(v) for v in st[3]["rank"]]
     metrics["rank_tolerance"] = f"{RANK_RTOL:g} x largest singular value of L over the movement"
