@@ -695,14 +695,20 @@ def _fig_sim9(ctx, t, dev1, deve, sample, freqs, phase, sd):
     ctx.save_figure(fig, "sim9")
 
 
-def _fig_sim10(ctx, marks, cost, cost_opt, obs, resh):
+def _fig_sim10(ctx, marks, cost, cost_opt, obs, resh, obs_opt, resh_opt, half_at):
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    axes[0].plot(marks, cost, "k-")
+    axes[0].plot(marks, cost, "k-", label="best law so far (mean of the runs)")
     axes[0].axhline(cost_opt, color="r", ls="--", label="optimal law")
-    axes[0].set_xlabel("evaluations"), axes[0].set_ylabel("cost (best so far)"), axes[0].legend(fontsize=8)
+    axes[0].set_xlabel("evaluations"), axes[0].set_ylabel("cost of the best law so far"), axes[0].legend(fontsize=8)
     axes[1].plot(marks, 1e4 * obs, "k-", label="observed")
     axes[1].plot(marks, 1e4 * resh, "--", color="0.5", label="reshuffled")
+    axes[1].axhline(1e4 * obs_opt, color="r", lw=1, label="optimal law: observed")
+    axes[1].axhline(1e4 * resh_opt, color="r", lw=1, ls="--", label="optimal law: reshuffled")
+    if half_at is not None:
+        for ax in axes:
+            ax.axvline(half_at, color="tab:blue", ls=":", lw=1,
+                       label="gap reaches half the optimal law's" if ax is axes[1] else None)
     axes[1].set_xlabel("evaluations"), axes[1].set_ylabel("end-effector variance (cm²)"), axes[1].legend(fontsize=8)
     fig.suptitle("Sim 10 (Fig. 6f left): learning a postural feedback law by Nelder–Mead")
     ctx.save_figure(fig, "sim10")
@@ -922,8 +928,6 @@ def sim10(ctx):
         "reshuffled_ee_var_curve": avg("reshuffled").tolist(),
         "optimal_law_stationarity": out[0]["stationarity"],
     }
-    _fig_sim10(ctx, marks, np.array(metrics["cost_curve"]), metrics["cost_optimal"],
-               np.array(metrics["observed_ee_var_curve"]), np.array(metrics["reshuffled_ee_var_curve"]))
     c0, cf, co = metrics["cost_initial"], metrics["cost_final"], metrics["cost_optimal"]
     cost = np.array(metrics["cost_curve"])
     gap = np.array(metrics["reshuffled_ee_var_curve"]) - np.array(metrics["observed_ee_var_curve"])
@@ -938,6 +942,9 @@ def sim10(ctx):
     else:
         early, where = False, "the gap never reaches half the optimal law's"
     metrics["evaluations_to_half_optimal_gap"] = int(marks[reached[0]]) if len(reached) else None
+    _fig_sim10(ctx, marks, cost, co, np.array(metrics["observed_ee_var_curve"]),
+               np.array(metrics["reshuffled_ee_var_curve"]), metrics["observed_ee_var_optimal"],
+               metrics["reshuffled_ee_var_optimal"], metrics["evaluations_to_half_optimal_gap"])
     claims = [
         Claim("learning lowers the cost of the feedback law (every run)",
               bool(cf < c0 and all(o["cost_final"] < o["cost_initial"] for o in out)),
