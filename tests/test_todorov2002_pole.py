@@ -218,10 +218,11 @@ def test_posture_evaluator_matches_exact_moments():
 
 
 def test_sim10_claims(tmp_path):
-    """Quick: 2 runs × 2,000 Nelder–Mead evaluations of 50 trials each (common random numbers,
-    so each run's objective is deterministic). At the full size the gap reaches half the
-    optimal law's after ~850 evaluations with ~50 % of the cost excess left; 2,000 leave room."""
-    res = run("todorov2002-sim10", tmp_path, 50)
+    """Quick: 2 runs × 2,000 Nelder–Mead evaluations of 100 trials each (the paper's count;
+    common random numbers, so each run's objective is deterministic). reshuffled/observed must
+    grow 1.5× (RATIO_GROWTH, justified for 100 trials): here 1.47 → 2.45; the full size gives
+    1.51 → 3.40 with 22 % of the cost excess left."""
+    res = run("todorov2002-sim10", tmp_path, 100)
     m = res.metrics
     assert all(c.held for c in res.claims), report(res)
     assert m["evaluations"] == tp.EVALUATIONS_QUICK and m["runs"] == tp.RUNS_QUICK

@@ -115,6 +115,9 @@ TARGET_OFFSETS = (0.3, 0.3, -0.3, 0.0)  # m about P = 0.3·M, as printed
 SIM7_M = (3, 10)
 RANK_RTOL = 1e-6                       # synergy count: σ > 1e-6 · max σ over the movement
 W_FORCE = 0.01                         # Suppl. §2 force weight (force errors in N → "m")
+RATIO_GROWTH = 1.5                     # Sim 10: reshuffled/observed must grow this much; one
+                                       # 100-trial variance has a 14 % s.e. (√(2/99)), a ratio of
+                                       # two ≈ 20 %, so 1.5× is > 2 s.e. (default run: 1.51 → 3.40)
 LEVELS = ("Cntl", "Frc", "Jnt", "Trj", "Tar")
 SIM8_M = 2
 SWEEP_M = tuple(range(1, 21))
@@ -937,11 +940,16 @@ def sim10(ctx):
     if len(reached):
         j = int(reached[0])
         excess = (cost[j] - co) / (c0 - co)
-        early = bool(excess >= 0.1)
         where = f"gap reaches half the optimal law's after {int(marks[j])} evaluations, cost excess still {excess:.0%}"
     else:
-        early, where = False, "the gap never reaches half the optimal law's"
+        where = "the gap never reaches half the optimal law's"
     metrics["evaluations_to_half_optimal_gap"] = int(marks[reached[0]]) if len(reached) else None
+    obs_c, resh_c = np.array(metrics["observed_ee_var_curve"]), np.array(metrics["reshuffled_ee_var_curve"])
+    excess_c = (cost - co) / (c0 - co)
+    ratio = resh_c / obs_c
+    ratio_opt = metrics["reshuffled_ee_var_optimal"] / metrics["observed_ee_var_optimal"]
+    metrics["reshuffled_over_observed_curve"] = ratio.tolist()
+    metrics["reshuffled_over_observed_optimal"] = float(ratio_opt)
     _fig_sim10(ctx, marks, cost, co, np.array(metrics["observed_ee_var_curve"]),
                np.array(metrics["reshuffled_ee_var_curve"]), metrics["observed_ee_var_optimal"],
                metrics["reshuffled_ee_var_optimal"], metrics["evaluations_to_half_optimal_gap"])
@@ -949,8 +957,13 @@ def sim10(ctx):
         Claim("learning lowers the cost of the feedback law (every run)",
               bool(cf < c0 and all(o["cost_final"] < o["cost_initial"] for o in out)),
               f"{c0:.6f} → {cf:.6f} (optimal law {co:.6f}); {(c0 - cf) / (c0 - co):.0%} of the way"),
-        Claim("redundancy is exploited long before the optimal law is reached (reshuffled − observed "
-              "reaches half the optimal law's gap while ≥ 10 % of the cost excess remains)",
-              early, f"{where}; gap initial {gap0 * 1e4:.3f}, final {gap[-1] * 1e4:.3f}, optimal {gap_opt * 1e4:.3f} cm²"),
+        Claim("redundancy is exploited long before the optimal law is reached: observed < reshuffled "
+              "end-effector variance at every evaluation with ≥ 10 % of the cost excess left, and "
+              f"reshuffled/observed grows during learning (final ≥ {RATIO_GROWTH:g} × initial)",
+              bool(np.all(obs_c[excess_c >= 0.1] < resh_c[excess_c >= 0.1])
+                   and ratio[-1] >= RATIO_GROWTH * ratio[0] and excess_c[-1] >= 0.1),
+              f"reshuffled/observed {ratio[0]:.2f} → {ratio[-1]:.2f} (optimal law {ratio_opt:.1f}) with "
+              f"{excess_c[-1]:.0%} of the cost excess left; {where}; gap initial {gap0 * 1e4:.3f}, "
+              f"final {gap[-1] * 1e4:.3f}, optimal {gap_opt * 1e4:.3f} cm²"),
     ]
     return metrics, claims
