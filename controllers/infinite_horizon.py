@@ -611,8 +611,9 @@ DIVERGED = 1e12   # |state| beyond this (SI units of a body) counts as a diverge
 
 def _diverged(policy: InfiniteHorizonPolicy, gates, time: float):
     """Raise the error for a simulation whose state overflowed, naming the likely cause."""
-    sets = sorted({tuple(sorted(s for s, a, b in gates if a <= t < b)) for _, t, _ in gates} | {()}) if gates else [()]
-    rates = {off: policy.mean_growth_rate(off) for off in sets}
+    # the modalities that are off together, at the start of each gate window
+    off_sets = {tuple(sorted(s for s, a, b in gates if a <= start < b)) for _, start, _ in gates}
+    rates = {off: policy.mean_growth_rate(off) for off in sorted(off_sets | {()})}
     bad = [f"modalities {list(off)} off: growth rate {r:+.3g}/s" for off, r in rates.items() if off and r > 0]
     hint = ("; the gated loop is unstable (" + "; ".join(bad) + ") — the policy was optimized with every "
             "modality on, so shorten the gate or solve a policy without that modality") if bad else \
