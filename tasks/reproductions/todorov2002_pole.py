@@ -671,7 +671,7 @@ def _fig_sim8(ctx, var_cm, sweep):
     ctx.save_figure(fig, "sim8")
 
 
-def _fig_sim9(ctx, t, dev1, deve, sample, freqs, phase, sd):
+def _fig_sim9(ctx, t, dev1, deve, sample, freqs, phase, sd, amp_x1, amp_ee):
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
     ax = axes[0]
@@ -693,8 +693,13 @@ def _fig_sim9(ctx, t, dev1, deve, sample, freqs, phase, sd):
     ax.set_ylim(-90, 270), ax.set_yticks([-90, 0, 90, 180, 270])
     for v in (0, 180):
         ax.axhline(v, color="0.7", lw=0.5)
-    ax.set_title("e: relative phase (circular mean ± circular s.d.)", fontsize=10)
-    fig.suptitle("Sim 9 (Fig. 6d, e): sinusoid tracking, M = 2")
+    ax.set_title("e: relative phase (circular mean ± circular s.d.); right axis: the mean\n"
+                 "peak-to-peak amplitudes (the phase of a joint that hardly moves is ill-defined)", fontsize=9)
+    amp = ax.twinx()   # the phase of a joint that hardly moves is ill-defined: show how much it moves
+    amp.semilogy(freqs, 1e3 * np.asarray(amp_x1), "s-", color="tab:blue", ms=2.5, lw=0.8, alpha=0.6, label="$X_1$")
+    amp.semilogy(freqs, 1e3 * np.asarray(amp_ee), "^-", color="0.5", ms=2.5, lw=0.8, alpha=0.6, label="end effector")
+    amp.set_ylabel("mean peak-to-peak amplitude (mm)"), amp.legend(fontsize=7, loc="center right")
+    fig.suptitle("Sim 9 (Fig. 6d, e): sinusoid tracking, M = 2", y=1.02)
     ctx.save_figure(fig, "sim9")
 
 
@@ -878,7 +883,8 @@ def sim9(ctx):
     t = np.arange(pol.N) * DT
     sample = (xp[:5] @ E["Jnt"][0], xu @ E["Jnt"][0], xp[:5] @ E["Trj"][0], xu @ E["Trj"][0])
     _fig_sim9(ctx, t, metrics["perturbation_dev_intermediate_m"], metrics["perturbation_dev_end_effector_m"],
-              sample, metrics["freqs_hz"], metrics["relative_phase_deg"], metrics["phase_sd_deg"])
+              sample, metrics["freqs_hz"], metrics["relative_phase_deg"], metrics["phase_sd_deg"],
+              metrics["mean_amplitude_x1_m"], metrics["mean_amplitude_ee_m"])
 
     f = np.array(metrics["freqs_hz"])
     ph, sd = np.abs(np.array(metrics["relative_phase_deg"])), np.array(metrics["phase_sd_deg"])
