@@ -325,26 +325,37 @@ def _figS1_figures(ctx, runs, metrics):
     ctx.save_figure(fig, "figS1")
 
     # trial variability: the paper's sensory noise, no motor noise
+    bands = {}
+    for cursor in CURSORS:
+        for d in DIRECTIONS:
+            resp, sd = runs[cursor, d]
+            bands[cursor, d] = [(resp.time, resp.field[:, ix[f"{hand}.v"][0]], sd[:, ix[f"{hand}.v"][0]])
+                                for hand in ("L", "R")]
+    trial_band_figure(ctx, bands, _label, f"Fig. S1C–D with trial variability: mean ± 1 s.d. of {ctx.trials} "
+                      "trials (sensory noise 0.02 m, 0.2 m/s, 1 N; no motor noise)", "figS1_trials")
+
+
+def trial_band_figure(ctx, bands, title, suptitle: str, name: str) -> None:
+    """Lateral velocity of the perturbed (top) and unperturbed (bottom) hand, mean ± 1 s.d., one
+    column per cursor condition. ``bands[cursor, direction]`` = [(t s, mean, sd)] for the two rows;
+    ``title(cursor)`` labels a column."""
+    import matplotlib.pyplot as plt
+
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True, sharey="row")
     for col, cursor in enumerate(CURSORS):
         for d in DIRECTIONS:
-            resp, sd = runs[cursor, d]
-            t = resp.time * 1000
-            for r, hand in enumerate(("L", "R")):
-                i = ix[f"{hand}.v"][0]
-                axes[r, col].plot(t, resp.field[:, i], color=COLORS[d], label=f"{d} field")
-                axes[r, col].fill_between(t, resp.field[:, i] - sd[:, i], resp.field[:, i] + sd[:, i],
-                                          color=COLORS[d], alpha=0.15, lw=0)
-        axes[0, col].set_title(f"{_label(cursor)}")
+            for r, (t, m, sd) in enumerate(bands[cursor, d]):
+                axes[r, col].plot(1000 * t, m, color=COLORS[d], label=f"{d} field")
+                axes[r, col].fill_between(1000 * t, m - sd, m + sd, color=COLORS[d], alpha=0.15, lw=0)
+        axes[0, col].set_title(title(cursor))
         axes[1, col].set_xlabel("time (ms)")
         for r in range(2):
             axes[r, col].grid(alpha=0.3)
     axes[0, 0].set_ylabel("lateral velocity,\nperturbed hand (m/s)")
     axes[1, 0].set_ylabel("lateral velocity,\nunperturbed hand (m/s)")
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle(f"Fig. S1C–D with trial variability: mean ± 1 s.d. of {ctx.trials} trials "
-                 "(sensory noise 0.02 m, 0.2 m/s, 1 N; no motor noise)")
-    ctx.save_figure(fig, "figS1_trials")
+    fig.suptitle(suptitle)
+    ctx.save_figure(fig, name)
 
 
 # --- Fig. S3 ------------------------------------------------------------------------------

@@ -245,27 +245,15 @@ def _figS1(ctx, exps, runs, metrics):
 
 
 def _trials_figure(ctx, noisy):
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True, sharey="row")
-    for col, c in enumerate(CURSORS):
+    bands = {}
+    for c in CURSORS:
         for d in DIRECTIONS:
             res = noisy[c, d]
-            for row, s in enumerate((L_SITE, R_SITE)):
-                v = res.hand_vel[s][:, :, 0]
-                m, sd = v.mean(axis=0), v.std(axis=0, ddof=1)
-                axes[row, col].plot(res.t * 1000, m, color=COLORS[d], label=f"{d} field")
-                axes[row, col].fill_between(res.t * 1000, m - sd, m + sd, color=COLORS[d], alpha=0.15, lw=0)
-        axes[0, col].set_title(f"MuJoCo, {_label(c)}")
-        axes[1, col].set_xlabel("time (ms)")
-        for row in range(2):
-            axes[row, col].grid(alpha=0.3)
-    axes[0, 0].set_ylabel("lateral velocity,\nperturbed hand (m/s)")
-    axes[1, 0].set_ylabel("lateral velocity,\nunperturbed hand (m/s)")
-    axes[0, 0].legend(fontsize=7)
-    fig.suptitle(f"Fig. S1C–D on the MuJoCo pair: mean ± 1 s.d. of {ctx.trials} trials "
-                 "(sensory noise, no motor noise)")
-    ctx.save_figure(fig, "figS1_mujoco_trials")
+            vs = [res.hand_vel[s][:, :, 0] for s in (L_SITE, R_SITE)]
+            bands[c, d] = [(res.t, v.mean(axis=0), v.std(axis=0, ddof=1)) for v in vs]
+    euclid.trial_band_figure(ctx, bands, lambda c: f"MuJoCo, {_label(c)}",
+                             f"Fig. S1C–D on the MuJoCo pair: mean ± 1 s.d. of {ctx.trials} trials "
+                             "(sensory noise, no motor noise)", "figS1_mujoco_trials")
 
 
 def _comparison_figure(ctx, exps, runs, metrics):
