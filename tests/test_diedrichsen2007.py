@@ -10,8 +10,9 @@ import pytest
 from mjofc.controllers.linear_sim import moments
 from mjofc.models import diedrichsen as dm
 from mjofc.scripts import fit_stiffness as script
-from mjofc.tasks import reproductions
 from mjofc.tasks.reproductions import diedrichsen2007 as rep
+
+from reproduction_run import run_checked
 
 
 @pytest.fixture(scope="module")
@@ -25,11 +26,7 @@ def policies():
 
 
 def run(name, tmp_path, trials):
-    res = reproductions.run(name, tmp_path / name, trials=trials, quick=True)
-    saved = json.loads((tmp_path / name / "metrics.json").read_text())
-    assert saved["metrics"].keys() == res.metrics.keys()
-    assert res.figures and all(p.exists() and p.stat().st_size > 10_000 for p in res.figures)
-    return res
+    return run_checked(name, tmp_path / name, trials=trials)
 
 
 # --- model ---------------------------------------------------------------------------------

@@ -5,7 +5,6 @@ duration criterion on synthetic profiles, and the expected path against the Mont
 Trial counts are cut (the defaults are the paper's: 1,000 per condition, 4,000 for Fig. 10) to
 keep the file well under 90 s on two cores; each tolerance below says why it holds there."""
 
-import json
 
 import numpy as np
 import pytest
@@ -14,13 +13,12 @@ from mjofc.tasks import reproductions
 from mjofc.tasks import submovements as sm
 from mjofc.tasks.reproductions import li2018 as rep
 
+from reproduction_run import run_checked
+
 
 def run(name, tmp_path, trials, plant="linear"):
     rep.POLICY_LOG.clear()
-    res = reproductions.run(name, tmp_path / name, trials=trials, quick=True, plant=plant)
-    saved = json.loads((tmp_path / name / "metrics.json").read_text())
-    assert saved["metrics"].keys() == res.metrics.keys()
-    assert res.figures and all(p.exists() and p.stat().st_size > 10_000 for p in res.figures)
+    res = run_checked(name, tmp_path / name, trials=trials, plant=plant)
     return res, list(rep.POLICY_LOG)
 
 

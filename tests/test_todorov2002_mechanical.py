@@ -1,20 +1,16 @@
 """Todorov & Jordan 2002, Fig. 1, Sims 1–2 and Fig. 2b: the paper's claims as numbers."""
 
-import json
 
 import numpy as np
 import pytest
 
-from mjofc.tasks import reproductions
 from mjofc.tasks.reproductions.todorov2002 import final_point_task, run_final_point
+
+from reproduction_run import run_checked
 
 
 def run(name, tmp_path, trials, seed=0):
-    res = reproductions.run(name, tmp_path / name, trials=trials, seed=seed, quick=True)
-    saved = json.loads((tmp_path / name / "metrics.json").read_text())
-    assert saved["metrics"].keys() == res.metrics.keys()
-    assert all(p.exists() and p.stat().st_size > 10_000 for p in res.figures)
-    return res
+    return run_checked(name, tmp_path / name, trials=trials, seed=seed, figures_required=False)
 
 
 def test_fig1_redundancy_exploitation(tmp_path):

@@ -3,24 +3,20 @@ inputs, the MuJoCo pole against its exact linear model, and the reproductions' c
 sizes (``quick=True`` and few trials; each tolerance is justified where it is set)."""
 
 import dataclasses
-import json
 
 import numpy as np
 import pytest
 
 from mjofc.controllers.linear_sim import moments, simulate
 from mjofc.controllers.lqg import backward_pass, mean_path
-from mjofc.tasks import reproductions
 from mjofc.tasks.closed_loop import run_closed_loop
 from mjofc.tasks.reproductions import todorov2002_pole as tp
 
+from reproduction_run import run_checked
+
 
 def run(name, tmp_path, trials, plant="linear"):
-    res = reproductions.run(name, tmp_path / f"{name}-{plant}", trials=trials, plant=plant, quick=True)
-    saved = json.loads((tmp_path / f"{name}-{plant}" / "metrics.json").read_text())
-    assert saved["metrics"].keys() == res.metrics.keys()
-    assert res.figures and all(p.exists() and p.stat().st_size > 10_000 for p in res.figures)
-    return res
+    return run_checked(name, tmp_path / f"{name}-{plant}", trials=trials, plant=plant)
 
 
 def report(res):

@@ -6,22 +6,18 @@ not come out of the model as specified, the test asserts the model's number and 
 is a finding, reported in the reproduction's claims as held=False, not a defect of the code.
 """
 
-import json
 
 import numpy as np
 import pytest
 
-from mjofc.tasks import reproductions
 from mjofc.tasks.analysis import PathVariance, modulation_index, path_variance, resample_along_path
 from mjofc.tasks.reproductions import todorov2002_trajectory as tj
 
+from reproduction_run import run_checked
+
 
 def run(name, tmp_path, trials=None, seed=0):
-    res = reproductions.run(name, tmp_path / name, trials=trials, seed=seed, quick=True)
-    saved = json.loads((tmp_path / name / "metrics.json").read_text())
-    assert saved["metrics"].keys() == res.metrics.keys()
-    assert all(p.exists() and p.stat().st_size > 10_000 for p in res.figures)
-    return res
+    return run_checked(name, tmp_path / name, trials=trials, seed=seed, figures_required=False)
 
 
 def held(res):
