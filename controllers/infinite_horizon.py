@@ -72,7 +72,7 @@ from ._threads import one_blas_thread
 
 __all__ = ["InfiniteHorizonPolicy", "solve_infinite_horizon", "augment", "lyapunov_operator",
            "generalized_lyapunov", "mean_square_radius", "steady_state", "NotMeanSquareStable",
-           "SDETrials", "simulate_sde"]
+           "SDETrials", "simulate_sde", "expected_path"]
 
 
 class NotMeanSquareStable(ValueError):
@@ -120,15 +120,18 @@ class InfiniteHorizonPolicy:
             K[:, self.columns[s]] = 0.0
         return K
 
-    def mean_growth_rate(self, off=()) -> float:
-        """The largest real part (1/s) of the eigenvalues of the mean closed loop of
-        [x*; x̂*] with the modalities in ``off`` gated: > 0 means that keeping them off lets the
-        expected state grow like e^(rate·t) — the policy was optimized with every sense on."""
-        N = self.A_star.shape[0]
+    def mean_closed_loop(self, off=()) -> np.ndarray:
+        """M with d/dt E[x*; x̂*] = M E[x*; x̂*] under u = -L x̂*, the modalities in ``off`` gated
+        (every noise increment has zero mean, so the means follow the noise-free loop)."""
         As, Bs, Cs, L = self.A_star, self.B_star, self.C_star, self.L
         Kg = self.gated_K(off)
-        M = np.block([[As, -Bs @ L], [Kg @ Cs, As - Bs @ L - Kg @ Cs]])
-        return float(np.linalg.eigvals(M).real.max()) if N else 0.0
+        return np.block([[As, -Bs @ L], [Kg @ Cs, As - Bs @ L - Kg @ Cs]])
+
+    def mean_growth_rate(self, off=()) -> float:
+        """The largest real part (1/s) of the eigenvalues of :meth:`mean_closed_loop`: > 0 means
+        that keeping the modalities in ``off`` gated lets the expected state grow like
+        e^(rate·t) — the policy was optimized with every sense on."""
+        return float(np.linalg.eigvals(self.mean_closed_loop(off)).real.max()) if self.A_star.size else 0.0
 
     def evaluate(self, K=None, L=None):
         """(P, S, J) of eqs 2.13, 2.12 and 2.9 for gains K, L (default: this policy's) on this
@@ -524,6 +527,64 @@ class SDETrials:
         return self.x[:, :, index]
 
 
+def _schedule(policy: InfiniteHorizonPolicy, duration: float, dt: float, gates, jumps) -> dict:
+    """Check the gate windows (modality, start, end) and target jumps (time, delta) against the
+    trial; return {step: summed delta (n,)} of the jumps."""
+    f = len(policy.columns)
+    for s, a, b in gates:
+        if not (0 <= s < f):
+            raise ValueError(f"gate modality index {s} is outside 0..{f - 1}")
+        if not (0 <= a <= b <= duration + 1e-12):
+            raise ValueError(f"gate window ({a}, {b}) is outside the trial (0 to {duration:g} s)")
+    steps = int(round(duration / dt))
+    jump_steps = {}
+    for time, delta in jumps:
+        k = int(round(time / dt))
+        if not 0 <= k < steps:
+            raise ValueError(f"target jump at {time} s is outside the trial (0 to {duration:g} s)")
+        jump_steps[k] = jump_steps.get(k, np.zeros(policy.n)) + np.asarray(delta, float)
+    return jump_steps
+
+
+def _gated(gates, time: float) -> tuple:
+    """The modalities whose gate window holds ``time``."""
+    return tuple(sorted({s for s, a, b in gates if a <= time < b}))
+
+
+def expected_path(policy: InfiniteHorizonPolicy, x0, duration: float, *, dt: float = 1e-3, gates=(), jumps=(),
+                  until=None) -> np.ndarray:
+    """E[x*] (T+1, N*) of :func:`simulate_sde`'s Euler scheme for the same start, gates and
+    jumps — its infinite-trial mean: every noise increment has zero mean and is independent of
+    the current state, so the mean of [x*; x̂*] follows the noise-free recursion
+    I + dt·:meth:`~InfiniteHorizonPolicy.mean_closed_loop`. ``until(X_so_far) -> bool`` stops
+    early (checked every 1,000 steps). Raises FloatingPointError if the path diverges."""
+    n, N = policy.n, policy.A_star.shape[0]
+    steps = int(round(duration / dt))
+    if steps < 1:
+        raise ValueError(f"duration must be at least one step dt = {dt}; got {duration}")
+    jump_steps = _schedule(policy, duration, dt, gates, jumps)
+    mats = {}
+    z = np.tile(np.asarray(x0, float), 2 * N // n)
+    X = np.empty((steps + 1, N))
+    for k in range(steps):
+        if k in jump_steps:
+            z[:n] -= jump_steps[k]
+        X[k] = z[:N]
+        off = _gated(gates, k * dt)
+        if off not in mats:
+            mats[off] = np.eye(2 * N) + dt * policy.mean_closed_loop(off)
+        z = mats[off] @ z
+        if k % 1000 == 999:
+            if not np.abs(z).max() < DIVERGED:
+                _diverged(policy, gates, k * dt)
+            if until is not None and until(X[:k + 1]):
+                return X[:k + 1]
+    if not np.abs(z).max() < DIVERGED:
+        _diverged(policy, gates, duration)
+    X[steps] = z[:N]
+    return X
+
+
 def simulate_sde(policy: InfiniteHorizonPolicy, x0, duration: float, n_trials: int, rng: np.random.Generator,
                  *, dt: float = 1e-3, gates=(), jumps=(), xhat0=None) -> SDETrials:
     """Batched Euler–Maruyama simulation of eqs 2.5–2.8 under the fixed policy (K, L).
@@ -543,24 +604,12 @@ def simulate_sde(policy: InfiniteHorizonPolicy, x0, duration: float, n_trials: i
     steps = int(round(duration / dt))
     if steps < 1:
         raise ValueError(f"duration must be at least one step dt = {dt}; got {duration}")
-    f = len(policy.columns)
-    for g in gates:
-        s, a, b = g
-        if not (0 <= s < f):
-            raise ValueError(f"gate modality index {s} is outside 0..{f - 1}")
-        if not (0 <= a <= b <= duration + 1e-12):
-            raise ValueError(f"gate window ({a}, {b}) is outside the trial (0 to {duration:g} s)")
+    jump_steps = _schedule(policy, duration, dt, gates, jumps)
     x0 = np.broadcast_to(np.asarray(x0, float), (T, n))
     reps = Nst // n
     x = np.tile(x0, (1, reps))
     xhat = x.copy() if xhat0 is None else np.tile(np.broadcast_to(np.asarray(xhat0, float), (T, n)), (1, reps))
-    jump_steps = {}
-    for time, delta in jumps:
-        k = int(round(time / dt))
-        if not 0 <= k < steps:
-            raise ValueError(f"target jump at {time} s is outside the trial (0 to {duration:g} s)")
-        jump_steps.setdefault(k, np.zeros(n))
-        jump_steps[k] = jump_steps[k] + np.asarray(delta, float)
+    K_by_gates = {}
     X = np.empty((T, steps + 1, Nst))
     XH = np.empty((T, steps + 1, Nst))
     Uo = np.empty((T, steps, policy.L.shape[0]))
@@ -591,13 +640,10 @@ def simulate_sde(policy: InfiniteHorizonPolicy, x0, duration: float, n_trials: i
                 dx += (rng.standard_normal((T, 1)) * sq) * (x @ Fi.T)
             for Yj in policy.Y_star:
                 dx += (rng.standard_normal((T, 1)) * sq) * (u @ Yj.T)
-            Kk = policy.K
-            time = k * dt
-            off = [s for s, a, b in gates if a <= time < b]
-            if off:
-                Kk = Kk.copy()
-                for s in off:
-                    Kk[:, policy.columns[s]] = 0.0
+            off = _gated(gates, k * dt)
+            if off not in K_by_gates:
+                K_by_gates[off] = policy.gated_K(off)
+            Kk = K_by_gates[off]
             xhat = xhat + (xhat @ At_ + u @ Bt_) * dt + (dy - xhat @ Ct * dt) @ Kk.T
             x = x + dx
         X[:, steps], XH[:, steps] = x, xhat

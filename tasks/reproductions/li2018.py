@@ -83,6 +83,7 @@ import numpy as np
 from scipy.signal import find_peaks
 
 from ...controllers.infinite_horizon import InfiniteHorizonPolicy, simulate_sde, solve_infinite_horizon
+from ...controllers.infinite_horizon import expected_path as ih_expected_path
 from ..li_mujoco import run_li_mujoco
 from ...models import li2018 as li
 from .. import submovements as sm
@@ -221,50 +222,9 @@ def simulate_conditions(pol, conds, trials: int, seeds, *, keep: str = "arm", qu
 
 
 def expected_path(pol, cond: Condition, *, until=None) -> np.ndarray:
-    """E[x*] (T+1, N*) of :func:`~mjofc.controllers.infinite_horizon.simulate_sde`'s Euler
-    scheme: every noise increment has zero mean and is independent of the current state, so
-    the mean of [x*; x̂*] follows the noise-free recursion with the same gates and jumps.
-    ``until(X_so_far) -> bool`` stops early (checked every 1,000 steps)."""
-    n, N = pol.n, pol.A_star.shape[0]
-    As, Bs, Cs, L = pol.A_star, pol.B_star, pol.C_star, pol.L
-    steps = int(round(cond.duration / DT))
-    jumps = {}
-    for t, d in cond.jumps:
-        k = int(round(t / DT))
-        jumps[k] = jumps.get(k, 0) + np.asarray(d, float)
-    mats = {}
-
-    def step_matrix(off):
-        if off not in mats:
-            K = pol.gated_K(off)
-            top = np.hstack([As, -Bs @ L])
-            bottom = np.hstack([K @ Cs, As - Bs @ L - K @ Cs])
-            mats[off] = np.eye(2 * N) + DT * np.vstack([top, bottom])
-        return mats[off]
-
-    z = np.tile(np.asarray(cond.x0, float), 2 * N // n)
-    X = np.empty((steps + 1, N))
-    for k in range(steps):
-        if k in jumps:
-            z[:n] -= jumps[k]
-        X[k] = z[:N]
-        off = tuple(sorted({s for s, a, b in cond.gates if a <= k * DT < b}))
-        z = step_matrix(off) @ z
-        if k % 1000 == 999:
-            _check_finite(pol, z, off, k)
-            if until is not None and until(X[:k + 1]):
-                return X[:k + 1]
-    _check_finite(pol, z, (), steps)
-    X[steps] = z[:N]
-    return X
-
-
-def _check_finite(pol, z, off, k):
-    if not np.isfinite(z).all() or np.abs(z).max() > 1e12:
-        raise FloatingPointError(
-            f"the expected path diverged by t = {k * DT:g} s (modalities {list(off)} off: mean growth rate "
-            f"{pol.mean_growth_rate(off):+.3g}/s); the policy is unstable with those senses gated — shorten "
-            "the gate or use a policy solved without them")
+    """E[x*] (T+1, N*) of the condition: :func:`mjofc.controllers.infinite_horizon.expected_path`
+    (the infinite-trial mean of the simulation) with its start, gates and jumps."""
+    return ih_expected_path(pol, cond.x0, cond.duration, dt=DT, gates=cond.gates, jumps=cond.jumps, until=until)
 
 
 def _fingerprint_claim(fps) -> Claim:
