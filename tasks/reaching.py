@@ -145,14 +145,20 @@ def single_joint_reach(target_angle: float = 0.5, duration: float = 0.6, *, moto
     return Reach(model, lqg, policy, start, np.array([target_angle]), np.array([target_angle]), hand[None])
 
 
+def pole_effort(dt: float, r: float = 2e-5) -> float:
+    """T&J's effort weight r (printed 0.00002 for Sims 7–10) on the pole's ``ctrl`` (newtons):
+    their u enters f' = e^{−Δt/τ} f + u, i.e. u = (1 − e^{−Δt/τ}) ctrl ≈ 0.221 ctrl, so the
+    weight on ctrl is r (1 − e^{−Δt/τ})²."""
+    return r * (1 - np.exp(-dt / telescopic_pole.TAU)) ** 2
+
+
 def pole_targets(M: int = 3, *, times=(0.25, 0.5, 0.75, 1.0), offsets=(0.3, 0.3, -0.3, 0.0),
                  sigma: float = 0.5, effort: float | None = None) -> Reach:
     """Todorov & Jordan 2002 Sim 7 on the MJCF telescopic pole: the end effector passes targets
     P + offsets at ``times`` (P = 0.3·M, the start height; offsets as printed in Suppl. §3).
     σs = σu = 0.5 (motor noise 50 % per actuator), no extra delay; sensors: the length,
     velocity and force of every actuator. ``effort``: r of R = r/T·I on ``ctrl`` (newtons);
-    default T&J's r = 0.00002 on their u, which is (1 − e^{−Δt/τ}) ≈ 0.221 times our ctrl
-    (their filter f' = e^{−Δt/τ} f + u has no unit DC gain), i.e. r = 0.00002 · 0.221²."""
+    default :func:`pole_effort` (T&J's r = 0.00002 on their u, which is 0.221 times our ctrl)."""
     model = models.load("telescopic_pole", M=M)
     lin = linearize(model, "start")
     elems = models.actuator_names(model)
@@ -170,7 +176,7 @@ def pole_targets(M: int = 3, *, times=(0.25, 0.5, 0.75, 1.0), offsets=(0.3, 0.3,
         E = lqg.error("hand_pos", P + off, [2])
         Q[int(round(t / dt))] += scale * E.T @ E
     if effort is None:
-        effort = 2e-5 * (1 - np.exp(-dt / telescopic_pole.TAU)) ** 2
+        effort = pole_effort(dt)
     policy = _solve(lqg, Q, effort / N * np.eye(model.nu))
     heights = P + np.asarray(offsets)
     world = np.column_stack([np.zeros(len(heights)), np.zeros(len(heights)), heights])

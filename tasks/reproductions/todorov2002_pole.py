@@ -101,15 +101,13 @@ from ...controllers.lqg import ConvergenceError, LinearPolicy, solve_finite_hori
 from ...controllers.open_loop import open_loop_policy, optimal_open_loop
 from ..closed_loop import run_closed_loop
 from ..executor import run_map
-from ..reaching import pole_targets
-from ...models.telescopic_pole import TAU as POLE_TAU
+from ..reaching import pole_effort, pole_targets
 from . import Claim, reproduction
 
 # --- parameters (Suppl. §2–3; choices in the module docstring) ----------------------------
 DT = 0.01                              # s
 SIGMA = 0.5                            # σs = σu (Sims 7–10)
-U_SCALE = 1 - np.exp(-DT / POLE_TAU)   # T&J's u per newton of our ctrl (0.221; module docstring)
-EFFORT_R = 2e-5 * U_SCALE ** 2         # r = 0.00002 on T&J's u, expressed on our ctrl; R = r/T·I
+EFFORT_R = pole_effort(DT)             # r = 0.00002 on T&J's u, expressed on our ctrl; R = r/T·I
 TARGET_TIMES = (0.25, 0.5, 0.75, 1.0)  # s (Sim 7)
 TARGET_OFFSETS = (0.3, 0.3, -0.3, 0.0)  # m about P = 0.3·M, as printed
 SIM7_M = (3, 10)
