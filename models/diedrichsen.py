@@ -462,7 +462,7 @@ class FitResult:
     settings: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        """JSON-ready numbers (for :func:`mjofc.tasks.results.write_json`)."""
+        """JSON-ready numbers (for :func:`mjofc.tasks.outputs.results.write_json`)."""
         return {"stiffness_n_per_m": self.stiffness, "rms_residual_m_s": self.rms_residual,
                 "r_squared": self.r_squared, "n_samples": self.n_samples, "at_bound": self.at_bound, **self.settings,
                 "time_s": self.time_s, "observed_m_s": self.observed, "simulated_m_s": self.simulated}
@@ -513,7 +513,7 @@ def fit_stiffness(time_s, lateral_velocity, *, field_gain: float, cursor: str = 
     minimization between the grid neighbours of the best point. ``policy``/``plant``: the
     controller and its internal model (default: :func:`bimanual_problem` for ``cursor``, solved).
     ``simulate``: another model of the trace, ``simulate(k) -> (model_time_s, lateral_velocity)``
-    (e.g. the MuJoCo pair, :mod:`mjofc.tasks.bimanual`); it replaces the Euclidean plant and must
+    (e.g. the MuJoCo pair, :mod:`mjofc.tasks.experiments.bimanual`); it replaces the Euclidean plant and must
     raise ``ValueError`` when its closed loop diverges.
 
     The sum of squares has local minima (the spring's oscillation frequency moves with k), so

@@ -15,7 +15,7 @@ Costs are stated by name through MuJoCo sensors: :meth:`LQGModel.quantity` gives
 with E x = the (absolute) reading of a named sensor (e.g. ``"hand_pos"``) linearized at the
 operating point — for the arm this is the hand-site Jacobian — and :meth:`LQGModel.error` the
 rows of ``reading - target``. The same object, with a policy, drives the nonlinear plant
-(:mod:`mjofc.tasks.closed_loop`).
+(:mod:`mjofc.tasks.sim.closed_loop`).
 """
 
 from __future__ import annotations

@@ -18,9 +18,9 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
-from mjofc.tasks.closed_loop import run_closed_loop
-from mjofc.tasks.perturbations import VelocityField, curl_field
-from mjofc.tasks.reaching import arm_reach
+from mjofc.tasks.sim.closed_loop import run_closed_loop
+from mjofc.tasks.sim.perturbations import VelocityField, curl_field
+from mjofc.tasks.experiments.reaching import arm_reach
 
 
 def main(argv=None) -> float:

@@ -78,10 +78,10 @@ def _cmd_list(args) -> int:
 
 
 def _list_tasks() -> None:
-    """The task registry's tasks, once ``mjofc.tasks.registry`` exists (skipped until then)."""
+    """The task registry's tasks, once ``mjofc.tasks.envs.registry`` exists (skipped until then)."""
     os.environ.setdefault("MUJOCO_GL", "egl")  # the tasks import dm_control: headless, no GLFW window
     try:
-        from mjofc.tasks import registry
+        from mjofc.tasks.envs import registry
     except ImportError:
         return
     names_fn = getattr(registry, "names", None)
@@ -167,7 +167,7 @@ def _cmd_reproduce(args) -> int:
     from mjofc.tasks import reproductions
 
     from mjofc.scripts.report import write_report
-    from mjofc.tasks.results import check_output_folder
+    from mjofc.tasks.outputs.results import check_output_folder
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -254,15 +254,15 @@ def _add_run_parser(sub) -> argparse.ArgumentParser:
 
 def _cmd_run(args) -> int:
     if args.video is not None:
-        from mjofc.tasks.render import select_gl_backend
+        from mjofc.tasks.outputs.render import select_gl_backend
         try:
             select_gl_backend()  # before dm_control/mujoco rendering loads: EGL, else OSMesa
         except RuntimeError as exc:
             raise UsageError(str(exc).splitlines()[0]) from None
     else:
         os.environ.setdefault("MUJOCO_GL", "egl")  # headless; no window system needed
-    from mjofc.tasks.experiment import check_outputs, run_task
-    from mjofc.tasks.registry import get
+    from mjofc.tasks.runs.task_run import check_outputs, run_task
+    from mjofc.tasks.envs.registry import get
 
     get(args.task)  # unknown task: one clear line before anything runs
     out = args.out or Path("out") / args.task
@@ -292,7 +292,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("list", help="list the reproductions (and tasks)",
                        description="List the reproductions: name, default trial count, plants "
-                       "and title (and the tasks of mjofc.tasks.registry when it exists).")
+                       "and title (and the tasks of mjofc.tasks.envs.registry when it exists).")
     p.set_defaults(func=_cmd_list)
 
     p = sub.add_parser(

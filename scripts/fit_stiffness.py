@@ -128,7 +128,7 @@ def _figure(res, path_out: Path):
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..tasks.results import save_figure
+    from ..tasks.outputs.results import save_figure
 
     fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4.2))
     ax0.plot(res.time_s * 1000, res.observed, ".", color="0.4", label="data")
@@ -149,7 +149,7 @@ def run(args) -> int:
     written atomically (figure first, fit.json last).
     """
     from ..models import diedrichsen as dm
-    from ..tasks.results import write_json
+    from ..tasks.outputs.results import write_json
 
     if args.min_stiffness >= args.max_stiffness:
         raise ValueError(f"--min-stiffness ({args.min_stiffness:g}) must be below --max-stiffness "

@@ -4,7 +4,7 @@
 of one ``mjofc reproduce`` call (their figures lie in ``out_dir/NAME/``) and lists, per
 reproduction: title, source, figures (image links relative to ``out_dir``; ``<img>`` in HTML), a
 table of its metrics (scalars in full, lists shortened, nested dicts flattened to ``a.b``) and
-each claim with held/FAILED. Both files are written through :mod:`mjofc.tasks.results` (atomic).
+each claim with held/FAILED. Both files are written through :mod:`mjofc.tasks.outputs.results` (atomic).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from mjofc.tasks.results import write_text
+from mjofc.tasks.outputs.results import write_text
 
 __all__ = ["write_report", "metric_rows", "format_value"]
 

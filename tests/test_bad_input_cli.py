@@ -11,7 +11,11 @@ import numpy as np
 import pytest
 
 from mjofc.scripts.cli import main
-from mjofc.tasks import experiment, reaching, registry, reproductions, results
+from mjofc.tasks import reproductions
+from mjofc.tasks.envs import registry
+from mjofc.tasks.experiments import reaching
+from mjofc.tasks.outputs import results
+from mjofc.tasks.runs import task_run as experiment
 
 from cli_helpers import one_error_line
 
@@ -112,8 +116,8 @@ def test_reaching_factories_name_bad_arguments(factory, kwargs, message):
 
 
 def test_environment_refuses_a_jump_outside_the_trial_or_of_the_wrong_size():
-    from mjofc.tasks.runtime import TargetJump
-    from mjofc.tasks.suite import make_environment
+    from mjofc.tasks.sim.runtime import TargetJump
+    from mjofc.tasks.envs.suite import make_environment
 
     reach = reaching.point_mass_reach(duration=0.1)
     with pytest.raises(ValueError, match=r"target jump time must be .* inside the trial \(0 to 0\.1 s.*got 0\.1"):

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from mjofc.models.naming import UnknownNameError
-from mjofc.tasks.closed_loop import SimulationDiverged, TargetJump, run_closed_loop
-from mjofc.tasks.perturbations import ConstantForce, VelocityField
-from mjofc.tasks.reaching import point_mass_reach
-from mjofc.tasks.runtime import Gate
+from mjofc.tasks.sim.closed_loop import SimulationDiverged, TargetJump, run_closed_loop
+from mjofc.tasks.sim.perturbations import ConstantForce, VelocityField
+from mjofc.tasks.experiments.reaching import point_mass_reach
+from mjofc.tasks.sim.runtime import Gate
 
 
 @pytest.fixture(scope="module")

@@ -9,8 +9,8 @@ from mjofc import models
 from mjofc.models.linearize import linearize, site_ik
 from mjofc.models.lqg_model import assemble
 from mjofc.models.sensors import MotorNoise, MuscleStage, SensorModel
-from mjofc.tasks.perturbations import ConstantForce, PositionField, VelocityField, curl_field
-from mjofc.tasks.results import to_jsonable, write_json
+from mjofc.tasks.sim.perturbations import ConstantForce, PositionField, VelocityField, curl_field
+from mjofc.tasks.outputs.results import to_jsonable, write_json
 
 NAN, INF = float("nan"), float("inf")
 SN = ("q_shoulder", "q_elbow")

@@ -207,7 +207,7 @@ def test_run_errors_are_one_line(argv, message, capsys):
 
 
 def test_run_recording_reads_back_with_the_logged_commands(tmp_path):
-    from mjofc.tasks.rerun_log import read_recording
+    from mjofc.tasks.outputs.rerun_log import read_recording
 
     out = tmp_path / "pm"
     assert main(["run", "point_mass_reach", "--trials", "3", "--out", str(out), "--rerun", str(out / "r.rrd")]) == 0
@@ -256,7 +256,7 @@ def test_environments_import_headless_without_a_glfw_error():
     import os
 
     env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY")}
-    out = subprocess.run([sys.executable, "-c", "import os, mjofc.tasks.suite; print(os.environ['MUJOCO_GL'])"],
+    out = subprocess.run([sys.executable, "-c", "import os, mjofc.tasks.envs.suite; print(os.environ['MUJOCO_GL'])"],
                          capture_output=True, text=True, env=env, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "GLFWError" not in out.stderr and out.stdout.strip() in ("egl", "osmesa")

@@ -4,6 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from mjofc.tasks.outputs.results import save_trials
 from mjofc import models
 from mjofc.controllers.costs import CostBuilder
 from mjofc.controllers.linear_sim import moments
@@ -11,8 +12,8 @@ from mjofc.controllers.lqg import solve_finite_horizon
 from mjofc.models.linearize import linearize, site_ik
 from mjofc.models.lqg_model import assemble
 from mjofc.models.sensors import MotorNoise, MuscleStage, SensorModel
-from mjofc.tasks.closed_loop import Gate, SimulationDiverged, run_closed_loop
-from mjofc.tasks.perturbations import ConstantForce, VelocityField, curl_field
+from mjofc.tasks.sim.closed_loop import Gate, SimulationDiverged, run_closed_loop
+from mjofc.tasks.sim.perturbations import ConstantForce, VelocityField, curl_field
 
 
 def test_linearization_of_point_mass_is_exact():
@@ -223,7 +224,7 @@ def test_closed_loop_result_saves_whole(tmp_path):
     m, lqg, pol = intercept_on_mujoco()
     res = run_closed_loop(lqg, m, pol, 3, np.random.default_rng(0), meta={"task": "intercept"})
     path = tmp_path / "trials.npz"
-    res.save(path)
+    save_trials(path, res)
     data = np.load(path)
     assert np.array_equal(data["qpos"], res.qpos) and "meta" in data.files
     assert list(tmp_path.iterdir()) == [path]  # no temporary file left behind
@@ -239,7 +240,7 @@ def test_arm_reaches_10cm_in_600ms_and_resists_a_curl_field():
     comes to rest there with the estimate agreeing (the controller does not know the field, and
     the final 100-ms hold does not pull it in) — not a linearization error.
     """
-    from mjofc.tasks.reaching import arm_reach, lateral_direction
+    from mjofc.tasks.experiments.reaching import arm_reach, lateral_direction
 
     reach = arm_reach(lateral_direction(models.load("two_link_arm")))
     field = VelocityField(body="forearm", site="hand", matrix=curl_field(13.0))
@@ -267,8 +268,8 @@ def test_arm_reaches_10cm_in_600ms_and_resists_a_curl_field():
 
 def test_target_jump_is_followed_by_the_same_policy():
     """A target block jump at 0.2 s of a 0.5-s reach (issue 3 §3): one policy, both conditions."""
-    from mjofc.tasks.closed_loop import TargetJump
-    from mjofc.tasks.reaching import point_mass_reach
+    from mjofc.tasks.sim.closed_loop import TargetJump
+    from mjofc.tasks.experiments.reaching import point_mass_reach
 
     reach = point_mass_reach(target=(0.0, 0.2))
     plain = run_closed_loop(reach.lqg, reach.model, reach.policy, 300, np.random.default_rng(0))

@@ -10,7 +10,7 @@ import pytest
 
 from mjofc import models
 from mjofc.models import diedrichsen as dm
-from mjofc.tasks import bimanual as bm
+from mjofc.tasks.experiments import bimanual as bm
 from mjofc.tasks import reproductions
 from mjofc.tasks.reproductions import diedrichsen2007 as euclid
 from mjofc.tasks.reproductions import diedrichsen2007_mujoco as rep
@@ -223,7 +223,7 @@ def test_fit_recovers_the_stiffness_on_mujoco(tmp_path):
 
 # --- video and recording -------------------------------------------------------------------
 def test_run_and_record_writes_a_video_and_a_recording(tmp_path):
-    from mjofc.tasks.rerun_log import read_recording
+    from mjofc.tasks.outputs.rerun_log import read_recording
 
     video, rrd, summary = tmp_path / "bi.mp4", tmp_path / "bi.rrd", tmp_path / "bi.json"
     out = bm.run_and_record(video, rrd, cursor="one", direction="leftward", trials=3, ghosts=1, summary=summary)

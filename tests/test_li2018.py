@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from mjofc.tasks import reproductions
-from mjofc.tasks import submovements as sm
+from mjofc.tasks.analysis import submovements as sm
 from mjofc.tasks.reproductions import li2018 as rep
 
 from reproduction_run import run_checked

@@ -6,7 +6,7 @@ import pytest
 
 from mjofc.controllers.infinite_horizon import simulate_sde, solve_infinite_horizon
 from mjofc.models import li2018
-from mjofc.tasks.li_mujoco import point_mass_plant, run_li_mujoco, single_joint_plant
+from mjofc.tasks.sim.li_mujoco import point_mass_plant, run_li_mujoco, single_joint_plant
 
 
 @pytest.fixture(scope="module")

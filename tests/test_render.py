@@ -1,4 +1,4 @@
-"""Headless rendering of trials to MP4/GIF (mjofc.tasks.render)."""
+"""Headless rendering of trials to MP4/GIF (mjofc.tasks.outputs.render)."""
 
 import os
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mjofc import models
-from mjofc.tasks import render
+from mjofc.tasks.outputs import render
 
 SIZE = (160, 160)
 N = 10

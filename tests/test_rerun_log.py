@@ -1,9 +1,9 @@
-"""Rerun recordings of trial batches (mjofc.tasks.rerun_log): write, read back, compare."""
+"""Rerun recordings of trial batches (mjofc.tasks.outputs.rerun_log): write, read back, compare."""
 
 import numpy as np
 import pytest
 
-from mjofc.tasks.rerun_log import log_trials, read_recording
+from mjofc.tasks.outputs.rerun_log import log_trials, read_recording
 
 TRIALS, N, NX, M = 3, 40, 4, 2
 STATE_NAMES = ["q_shoulder", "q_elbow", "dq shoulder", "dq/elbow"]

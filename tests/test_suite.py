@@ -7,8 +7,8 @@ from absl.testing import absltest
 from dm_env import test_utils
 
 import mjofc.tasks as tasks
-from mjofc.tasks.closed_loop import run_closed_loop
-from mjofc.tasks.suite import LQGAgent, run_episode
+from mjofc.tasks.sim.closed_loop import run_closed_loop
+from mjofc.tasks.envs.suite import LQGAgent, run_episode
 
 ALL = tasks.names()
 

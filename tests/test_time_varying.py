@@ -18,10 +18,10 @@ from mjofc.controllers.lqg import make_problem, solve_finite_horizon
 from mjofc.models.lqg_model import along_path, assemble
 from mjofc.models.linearize import linearize
 from mjofc.models.sensors import SensorModel
-from mjofc.tasks.closed_loop import run_closed_loop
+from mjofc.tasks.sim.closed_loop import run_closed_loop
 from mjofc.controllers.lqg import mean_commands
-from mjofc.tasks.reaching import arm_reach
-from mjofc.tasks.runtime import Gate
+from mjofc.tasks.experiments.reaching import arm_reach
+from mjofc.tasks.sim.runtime import Gate
 
 
 def tv_problem(seed, n=4, m=2, p=3, N=20, multiplicative=True):

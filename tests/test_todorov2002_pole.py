@@ -9,7 +9,7 @@ import pytest
 
 from mjofc.controllers.linear_sim import moments, simulate
 from mjofc.controllers.lqg import backward_pass, mean_path
-from mjofc.tasks.closed_loop import run_closed_loop
+from mjofc.tasks.sim.closed_loop import run_closed_loop
 from mjofc.tasks.reproductions import todorov2002_pole as tp
 
 from reproduction_run import run_checked

@@ -10,7 +10,7 @@ is a finding, reported in the reproduction's claims as held=False, not a defect 
 import numpy as np
 import pytest
 
-from mjofc.tasks.analysis import PathVariance, modulation_index, path_variance, resample_along_path
+from mjofc.tasks.analysis.trajectory import PathVariance, modulation_index, path_variance, resample_along_path
 from mjofc.tasks.reproductions import todorov2002_trajectory as tj
 
 from reproduction_run import run_checked

@@ -21,7 +21,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..results import save_figure, write_json
+from ..outputs.results import save_figure, write_json
 
 __all__ = ["Claim", "Context", "Result", "reproduction", "names", "get", "run", "OUTPUTS"]
 
@@ -121,8 +121,8 @@ def run(name: str, out, *, trials: int | None = None, seed: int = 0, plant: str 
     """Run one reproduction; write its figures and ``out/metrics.json``; return the result.
 
     The files are written to a fresh folder that replaces ``out`` when all are written
-    (:class:`~mjofc.tasks.results.StagedFolder`): a failure leaves an earlier ``out`` as it was."""
-    from ..results import StagedFolder
+    (:class:`~mjofc.tasks.outputs.results.StagedFolder`): a failure leaves an earlier ``out`` as it was."""
+    from ..outputs.results import StagedFolder
 
     rep = get(name)
     if plant not in rep.plants:

@@ -18,7 +18,7 @@ movement period only.
 
 Plants. ``diedrichsen2007-gains``, ``-figS1`` and ``-figS3`` run on ``--plant linear`` (the
 Euclidean model above) and ``--plant mujoco`` (the same experiment on the MJCF pair of two
-two-link arms, :mod:`mjofc.tasks.bimanual`; the runs and figures are in
+two-link arms, :mod:`mjofc.tasks.experiments.bimanual`; the runs and figures are in
 :mod:`mjofc.tasks.reproductions.diedrichsen2007_mujoco`). Both plants produce the same metric
 names, and each claim is written once, as a function of those metrics (:func:`gains_claims`,
 :func:`figS1_claims`, :func:`figS3_claims`), for both plants. On MuJoCo the figures put the
@@ -34,7 +34,7 @@ import numpy as np
 
 from ...controllers.linear_sim import simulate
 from ...models import diedrichsen as dm
-from ..executor import run_map
+from ..outputs.executor import run_map
 from . import Claim, reproduction
 
 # --- parameters (Diedrichsen 2007, Suppl.; chosen values in mjofc.models.diedrichsen) -------
@@ -136,7 +136,7 @@ def gains(ctx):
     states and vice versa) over that of the within-hand blocks, all time steps together.
     ``--plant mujoco``: the gains of the pair's LQG model, between-arm blocks being each arm's
     commands on the other arm's joint, muscle and sensory-filter states
-    (:func:`mjofc.tasks.bimanual.offdiag_gain_ratio`); ``gains_mujoco.png`` shows the
+    (:func:`mjofc.tasks.experiments.bimanual.offdiag_gain_ratio`); ``gains_mujoco.png`` shows the
     Euclidean and the MuJoCo block norms side by side.
     """
     if ctx.plant == "mujoco":
@@ -274,7 +274,7 @@ def fig_s1(ctx):
     (:func:`s1_metrics`).
 
     ``--plant mujoco``: the same on the MuJoCo pair (noise-free closed loops of
-    :func:`mjofc.tasks.bimanual.field_response`, :func:`mjofc.tasks.bimanual.noisy_trials`);
+    :func:`mjofc.tasks.experiments.bimanual.field_response`, :func:`mjofc.tasks.experiments.bimanual.noisy_trials`);
     figures ``figS1_mujoco.png``, ``figS1_mujoco_trials.png`` and ``euclidean_vs_mujoco.png``
     (the Euclidean model's and the pair's traces side by side).
     """
@@ -414,7 +414,7 @@ def fig_s3(ctx):
 
     ``--plant mujoco``: the same measures on the MuJoCo pair over the same stiffness values,
     the perturbed arm's lateral spring toward its planned path, from noise-free closed loops
-    (:func:`mjofc.tasks.bimanual.field_response`); the Euclidean sweep is run too, for
+    (:func:`mjofc.tasks.experiments.bimanual.field_response`); the Euclidean sweep is run too, for
     ``figS3_mujoco.png``, which puts the Euclidean and the MuJoCo curves side by side.
 
     Divergence: the spring is an explicit force on MuJoCo's 10-ms Euler step, so a stiff enough
@@ -492,11 +492,11 @@ def fit(ctx):
 
     ``--plant mujoco``: the same search (``fit_stiffness(simulate=...)``) with the MuJoCo pair as
     the model of the trace, and "observed" data from noisy MuJoCo trials at 129.9 N/m
-    (:func:`mjofc.tasks.bimanual.noisy_trials`; the left hand's lateral velocity, averaged).
+    (:func:`mjofc.tasks.experiments.bimanual.noisy_trials`; the left hand's lateral velocity, averaged).
     """
     gain = dm.field_gain_for(FIT_DIRECTION, FIELD_GAIN)
     if ctx.plant == "mujoco":
-        from .. import bimanual as bm
+        from ..experiments import bimanual as bm
 
         exp = bm.build("two")
         observed = bm.noisy_trials(exp, gain, STIFFNESS, ctx.trials, ctx.rng(0))

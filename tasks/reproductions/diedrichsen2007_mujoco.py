@@ -6,7 +6,7 @@ time-varying A[t]) into the supplement's cost and sensor structure, simulated in
 the nonlinear plant. Every modelling choice (senses,
 noise, effort, targets, the field and the arm's stiffness as a lateral spring toward the hand's
 planned path, all on the left hand through ``xfrc_applied`` and unknown to the controller) is in
-:mod:`mjofc.tasks.bimanual`. The correction measures are the Euclidean module's
+:mod:`mjofc.tasks.experiments.bimanual`. The correction measures are the Euclidean module's
 (:func:`mjofc.models.diedrichsen.correction_measures`) on the MuJoCo hands' true positions.
 
 This module holds the pair's runs and figures for ``diedrichsen2007-gains``, ``-figS1`` and
@@ -33,11 +33,11 @@ from functools import lru_cache
 import numpy as np
 
 from ...models import diedrichsen as dm
-from .. import bimanual as bm
+from ..experiments import bimanual as bm
 from . import Claim, reproduction
 from . import diedrichsen2007 as euclid
 
-# --- parameters (Diedrichsen 2007, Suppl.; chosen values in mjofc.tasks.bimanual) ----------
+# --- parameters (Diedrichsen 2007, Suppl.; chosen values in mjofc.tasks.experiments.bimanual) ----------
 STIFFNESS = bm.STIFFNESS
 FIELD_GAIN = bm.FIELD_GAIN
 CURSORS, DIRECTIONS = bm.CURSORS, bm.DIRECTIONS
@@ -94,7 +94,7 @@ def _rel(exp, path: np.ndarray, site: str) -> np.ndarray:
 
 # --- the pair's runs, in the Euclidean reproductions' metrics ---------------------------------
 def gains_metrics() -> dict:
-    """offdiag_gain_ratio_{one,two}_cursor of the pair (:func:`mjofc.tasks.bimanual.offdiag_gain_ratio`)."""
+    """offdiag_gain_ratio_{one,two}_cursor of the pair (:func:`mjofc.tasks.experiments.bimanual.offdiag_gain_ratio`)."""
     return {f"offdiag_gain_ratio_{c}_cursor": bm.offdiag_gain_ratio(experiment(c)) for c in CURSORS}
 
 
@@ -135,7 +135,7 @@ def mujoco(ctx):
 
     offdiag_gain_ratio: Frobenius norm of L's between-arm blocks (each arm's commands on the
     other arm's joint, muscle and sensory-filter states) over that of the within-arm blocks,
-    all time steps (:func:`mjofc.tasks.bimanual.offdiag_gain_ratio`). within / between
+    all time steps (:func:`mjofc.tasks.experiments.bimanual.offdiag_gain_ratio`). within / between
     correction: :func:`mjofc.models.diedrichsen.correction_measures` on the pair's hands,
     noise-free, means over the leftward and rightward fields; positive reduces the task error.
     Added here: ``euclidean_*`` (the Euclidean reproduction's corrections), the planned reach's

@@ -21,7 +21,7 @@ Choices (the paper leaves them open; all stated in metrics.json as well):
   the 1,000-trial mean crosses within a millisecond of it) has covered half the distance.
 * Duration (single trials, Figs 3, 4–5, 9): first time after movement onset at which the hand
   speed stays below 0.05 m/s for 40 ms — the start of that quiet window
-  (:func:`mjofc.tasks.submovements.movement_duration`). Trials that never settle in the window
+  (:func:`mjofc.tasks.analysis.submovements.movement_duration`). Trials that never settle in the window
   count as slower than the window (duration = +inf).
 * Fig. 3 end points: each trial's hand position at its own movement end (the duration above),
   the end point of a pointing movement as Beaubaton & Hay measured it; the issue prints 1 s only
@@ -43,7 +43,7 @@ Choices (the paper leaves them open; all stated in metrics.json as well):
 * Figs 7–9: the trials of Fig. 4 (far jumps, same seeds); each single-trial velocity profile
   is fitted on [0, duration + 40 ms] (the whole window if it never settles), sampled every
   5 ms (the pulses last ≥ 50 ms; on 150 trials the counts equal those of 1-ms sampling), see
-  :mod:`mjofc.tasks.submovements` for the fitter and the variance-explained definition.
+  :mod:`mjofc.tasks.analysis.submovements` for the fitter and the variance-explained definition.
   "All velocity profiles we tried … produced multiple submovements" is read through Fig. 8,
   1,000-trial histograms: a one-pulse bin of 0.5 % (5 trials) would not show in them, so the
   claim allows at most that per condition; the counts are reported (default run: 2, 0, 0, 1, 0
@@ -84,10 +84,10 @@ from scipy.signal import find_peaks
 
 from ...controllers.infinite_horizon import InfiniteHorizonPolicy, simulate_sde, solve_infinite_horizon
 from ...controllers.infinite_horizon import expected_path as ih_expected_path
-from ..li_mujoco import run_li_mujoco
+from ..sim.li_mujoco import run_li_mujoco
 from ...models import li2018 as li
-from .. import submovements as sm
-from ..executor import run_map
+from ..analysis import submovements as sm
+from ..outputs.executor import run_map
 from . import Claim, reproduction
 
 # --- parameters (Li et al. 2018; choices in the module docstring) ---------------------------
@@ -190,7 +190,7 @@ def _simulate_condition(args):
         b = min(trials, a + CHUNK)
         rng = np.random.default_rng([*seed, c])
         if plant == "mujoco":  # the same policy on the MJCF plant in closed loop (tasks/li_mujoco)
-            from ..li_mujoco import point_mass_plant, single_joint_plant
+            from ..sim.li_mujoco import point_mass_plant, single_joint_plant
             body = single_joint_plant() if keep == "arm" else point_mass_plant()
             tr = run_li_mujoco(pol, body, np.asarray(cond.x0, float), cond.duration, b - a, rng,
                                gates=gates, jumps=jumps)

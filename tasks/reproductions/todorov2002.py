@@ -15,7 +15,7 @@ from ...controllers.delay import augment_delay
 from ...controllers.linear_sim import simulate
 from ...controllers.lqg import make_problem, solve_finite_horizon
 from ...models.linear import tj_point_masses
-from ..executor import run_map
+from ..outputs.executor import run_map
 from . import Claim, reproduction
 
 # --- parameters (Todorov & Jordan 2002, Suppl. §2–3) ---------------------------------------

@@ -7,7 +7,7 @@ first-order 40-ms force filter per element, Δt = 10 ms. Its linearization with
 ``mjd_transitionFD`` is exact (the pole is linear; gravity is carried by the constant-1 state),
 so the LQG problem built from it *is* the model, and ``--plant mujoco`` (Sim 7) runs the same
 policy on MuJoCo in closed loop. Common parameters (Suppl. §2–3, as built by
-:func:`mjofc.tasks.reaching.pole_targets`, reused here): sensors = the length, velocity and
+:func:`mjofc.tasks.experiments.reaching.pole_targets`, reused here): sensors = the length, velocity and
 force of every element with s.d. σs·[0.01 m, 0.1 m/s, 1 N], σs = 0.5; independent 50 %
 multiplicative noise per actuator (σu = 0.5); no extra delay; R = r/T·I with r = 0.00002 and T
 the number of time points; task error scale 1/(P + 2) for P positional constraints.
@@ -102,9 +102,9 @@ import scipy.linalg
 from ...controllers.linear_sim import moments, simulate, sqrt_psd
 from ...controllers.lqg import ConvergenceError, LinearPolicy, solve_finite_horizon
 from ...controllers.open_loop import open_loop_policy, optimal_open_loop
-from ..closed_loop import run_closed_loop
-from ..executor import run_map
-from ..reaching import pole_effort, pole_targets
+from ..sim.closed_loop import run_closed_loop
+from ..outputs.executor import run_map
+from ..experiments.reaching import pole_effort, pole_targets
 from . import Claim, reproduction
 
 # --- parameters (Suppl. §2–3; choices in the module docstring) ----------------------------

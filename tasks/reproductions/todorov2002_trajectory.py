@@ -26,7 +26,7 @@ Choices where the paper gives a figure but not its numbers (the constants below)
   variance at the remaining target".
 * Conditions that are compared (A and B; the Sim 4 conditions) run on common random numbers:
   the same seed and the same state, sensor and control sizes give the same noise draws.
-* Positional variance along the path (Methods): :func:`mjofc.tasks.analysis.path_variance`
+* Positional variance along the path (Methods): :func:`mjofc.tasks.analysis.trajectory.path_variance`
   (100 points, nearest point on each trial's resampled path, 5 % trimmed at each end), in cm².
   "At the targets": at the mean-path point nearest each intermediate target; "between the
   targets": at the arc-length midpoints between consecutive intermediate targets (the paper's
@@ -53,8 +53,8 @@ from ...controllers.delay import augment_delay
 from ...controllers.linear_sim import moments, simulate
 from ...controllers.lqg import make_problem, solve_finite_horizon
 from ...models.linear import tj_point_masses
-from ..analysis import modulation_index, nearest_index, path_variance
-from ..executor import run_map
+from ..analysis.trajectory import modulation_index, nearest_index, path_variance
+from ..outputs.executor import run_map
 from . import Claim, reproduction
 from .todorov2002 import DELAY_STEPS, DT, EFFORT_R, SIGMA_S, SIGMA_U
 
@@ -161,7 +161,7 @@ def optimize_passage_times(start, targets, N, init, *, steps=SEARCH_STEPS, proce
 
     Compass search on the integer time steps: at step size h, all single-coordinate moves ±h
     that keep the times ordered inside (0, N-1) are evaluated (in parallel with
-    :func:`~mjofc.tasks.executor.run_map`); the best is taken while it lowers the cost, then
+    :func:`~mjofc.tasks.outputs.executor.run_map`); the best is taken while it lowers the cost, then
     the next (smaller) h; the last h is 1, so it stops where no ±1 move improves. The solver's
     ``expected_cost`` is exact, so the search sees no sampling noise.
 

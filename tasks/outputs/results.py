@@ -15,7 +15,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["atomic_write", "write_json", "write_text", "save_figure", "save_npz", "to_jsonable",
+__all__ = ["atomic_write", "write_json", "write_text", "save_figure", "save_npz", "save_trials", "to_jsonable",
            "check_output_folder", "check_creatable", "StagedFolder"]
 
 
@@ -122,6 +122,13 @@ def save_npz(path, **arrays) -> Path:
         with open(tmp, "wb") as f:
             np.savez_compressed(f, **arrays)
     return atomic_write(path, _w)
+
+
+def save_trials(path, result) -> Path:
+    """A closed-loop batch (:class:`mjofc.tasks.sim.closed_loop.ClosedLoopResult`) as one ``.npz``:
+    every array of :meth:`~mjofc.tasks.sim.closed_loop.ClosedLoopResult.arrays` and the metadata
+    as JSON under ``meta`` (atomically)."""
+    return save_npz(path, **result.arrays(), meta=np.array(json.dumps(to_jsonable(result.meta))))
 
 
 # --- result folders: replaced whole or not at all ------------------------------------------

@@ -4,7 +4,7 @@
 time, ...) to a recording with one time line ``"t"`` (a duration, in seconds). Every time
 series is sent whole with ``RecordingStream.send_columns`` (no per-step logging), through an
 explicit ``rerun.RecordingStream`` (no global recording is created or changed), into a temporary
-file that :func:`mjofc.tasks.results.atomic_write` renames into place.
+file that :func:`mjofc.tasks.outputs.results.atomic_write` renames into place.
 
 Entities (``<k>`` is the trial index, ``<name>`` a state name, ``<j>`` a control index)::
 

@@ -6,7 +6,7 @@ The task's environment supplies the experiment (LQG model, policy, perturbations
 jumps); the trials run in the batched closed loop, which gives the same numbers as the
 environment episode by episode (see ``tests/test_suite.py``).
 
-An output folder is written whole or not at all (:class:`mjofc.tasks.results.StagedFolder`): the
+An output folder is written whole or not at all (:class:`mjofc.tasks.outputs.results.StagedFolder`): the
 files go to a fresh hidden sibling folder that replaces the earlier folder at the end, so a run
 that fails midway leaves the earlier folder as it was, never new files beside stale ones. The destinations are
 checked (:func:`check_outputs`) before anything is simulated.
@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..controllers._checks import positive_float
-from ..controllers.linear_sim import moments
-from .closed_loop import ClosedLoopResult, run_closed_loop
-from .results import StagedFolder, check_creatable, check_output_folder, save_figure, write_json
+from ...controllers._checks import positive_float
+from ...controllers.linear_sim import moments
+from ..sim.closed_loop import ClosedLoopResult, run_closed_loop
+from ..outputs.results import StagedFolder, check_creatable, check_output_folder, save_figure, save_trials, write_json
 
 __all__ = ["run_task", "world_targets", "summarize", "check_outputs", "RUN_OUTPUTS"]
 
@@ -31,7 +31,7 @@ RUN_OUTPUTS = ("trials.npz", "metrics.json", "*.png", "*.mp4", "*.gif", "*.rrd")
 VIDEO_SUFFIXES = (".mp4", ".gif")
 
 
-# --- output destinations (the folder mechanism: mjofc.tasks.results) -------------------------
+# --- output destinations (the folder mechanism: mjofc.tasks.outputs.results) -------------------------
 def _check_output_file(label: str, path, suffixes) -> Path:
     path = Path(path)
     if path.suffix.lower() not in suffixes:
@@ -146,7 +146,7 @@ def run_task(name: str, out, *, trials: int = 100, seed: int = 0, video=None, re
     destinations are checked first (:func:`check_outputs`); the folder ``out`` is replaced as a
     whole at the end (:class:`StagedFolder`): a failure leaves the earlier folder as it was.
     """
-    from .registry import load
+    from ..envs.registry import load
 
     check_outputs(out, video=video, rerun=rerun)
     positive_float("slowdown", slowdown, "video seconds per simulated second")
@@ -171,7 +171,7 @@ def _write_outputs(stage: StagedFolder, env, res: ClosedLoopResult, name: str, t
     """Write run_task's files through ``stage`` (final paths in ``metrics["files"]``)."""
     task, out = env.task, stage.out
     files = {"trials": str(out / "trials.npz"), "figure": str(out / "hand_paths.png")}
-    res.save(stage.path(out / "trials.npz"))
+    save_trials(stage.path(out / "trials.npz"), res)
     fig = _figure(env, res, f"{name} on MuJoCo ({trials} trials, seed {seed})")
     save_figure(fig, stage.path(out / "hand_paths.png"))
     hands = list(res.hand)
@@ -184,14 +184,14 @@ def _write_outputs(stage: StagedFolder, env, res: ClosedLoopResult, name: str, t
                 forces[:, :-1, i] = res.perturbation[h]
     targets = world_targets(env, res)
     if video is not None:
-        from .render import render_trials
+        from ..outputs.render import render_trials
         # one cursor at the mean of the hands (bimanual, one cursor): draw it, it is what is controlled
         cursor = hand_pos.mean(axis=2) if len(hands) > 1 and targets.shape[2] == 1 else None
         render_trials(task.reach.model, res.qpos, stage.path(video), t=res.t, targets=targets, markers=cursor,
                       forces=forces, ghosts=min(ghosts, trials - 1), hand_sites=hands, slowdown=slowdown)
         files["video"] = str(video)
     if rerun is not None:
-        from .rerun_log import log_trials
+        from ..outputs.rerun_log import log_trials
         L = np.asarray(task.policy.L)
         log_trials(stage.path(rerun), t=res.t, hand_pos=hand_pos, targets=targets, x=res.x,
                    xhat=res.xhat, u=res.u, muscle_force=res.act, perturbation=forces, gains=L,

@@ -5,7 +5,7 @@ A task's physics is the MJCF plant (:class:`Physics` adds named quantities), its
 
 * the **action** is the neural command u (m,);
 * the **observation** is what the controller really gets: ``sensors`` — the delayed, noisy
-  output of the task's sensor models (the same :class:`~mjofc.tasks.runtime.Sensorimotor` as the
+  output of the task's sensor models (the same :class:`~mjofc.tasks.sim.runtime.Sensorimotor` as the
   batched closed loop), ``available`` — 1 for sensed values that reach the controller now, 0
   for gated ones, ``target`` — the targets the subject sees, and ``time`` (s);
 * the **reward** is minus the instantaneous cost x'Q[t]x + u'Ru of the task (the last step adds
@@ -22,7 +22,7 @@ from __future__ import annotations
 import collections
 import numbers
 
-from .render import headless_default
+from ..outputs.render import headless_default
 
 headless_default()  # before dm_control is imported: no GLFW attempt on a machine without a display
 
@@ -34,11 +34,11 @@ from dm_control.rl import control  # noqa: E402
 from dm_control.suite import base  # noqa: E402
 from dm_env import specs  # noqa: E402
 
-from ..controllers._checks import real_number  # noqa: E402
-from . import reaching
-from .perturbations import VelocityField, curl_field, lateral_field
+from ...controllers._checks import real_number  # noqa: E402
+from ..experiments import reaching
+from ..sim.perturbations import VelocityField, curl_field, lateral_field
 from .registry import register
-from .runtime import Estimator, Gate, PlantArrays, Sensorimotor, TargetJump, check_gates, gate_mask, lqg_state
+from ..sim.runtime import Estimator, Gate, PlantArrays, Sensorimotor, TargetJump, check_gates, gate_mask, lqg_state
 
 __all__ = ["Physics", "OFCTask", "LQGAgent", "make_environment", "run_episode"]
 
@@ -58,7 +58,7 @@ class Physics(dm_mujoco.Physics):
 
 class OFCTask(base.Task):
     """A movement task for an OFC controller: the LQG model and cost of ``reach`` (a
-    :class:`~mjofc.tasks.reaching.Reach`), with perturbations, sensory gates and target jumps."""
+    :class:`~mjofc.tasks.experiments.reaching.Reach`), with perturbations, sensory gates and target jumps."""
 
     def __init__(self, reach, *, perturbations=(), gates=(), jumps=(), seed=None):
         super().__init__(random=None)
@@ -297,7 +297,7 @@ def bimanual_reach(cursors=2, field="right", field_gain=0.0, stiffness=0.0, seed
     """Diedrichsen 2007 on the MuJoCo pair: both hands reach 10 cm in 900 ms, cursors=1 or 2.
     One cursor (the hands' mean) or two; a lateral field on the left hand, field='right' or
     'left' (F_x = ±field_gain·v_y), and a spring of ``stiffness`` there (the plant only)."""
-    from . import bimanual
+    from ..experiments import bimanual
 
     if cursors not in (1, 2):
         raise ValueError(f"cursors must be 1 or 2; got {cursors!r}")

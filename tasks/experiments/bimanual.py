@@ -84,15 +84,15 @@ from types import SimpleNamespace
 import mujoco
 import numpy as np
 
-from .. import models
-from ..controllers.costs import CostBuilder
-from ..controllers.lqg import FiniteHorizonPolicy, mean_commands, solve_finite_horizon
-from ..models import diedrichsen as dm
-from ..models.linearize import linearize, site_ik
-from ..models.lqg_model import LQGModel, along_path, assemble, linearize_along, quantity_along_path
-from ..models.sensors import MotorNoise, MuscleStage, SensorModel
-from .closed_loop import ClosedLoopResult, SimulationDiverged, run_closed_loop
-from .perturbations import Perturbation, PositionField, VelocityField, lateral_field
+from ... import models
+from ...controllers.costs import CostBuilder
+from ...controllers.lqg import FiniteHorizonPolicy, mean_commands, solve_finite_horizon
+from ...models import diedrichsen as dm
+from ...models.linearize import linearize, site_ik
+from ...models.lqg_model import LQGModel, along_path, assemble, linearize_along, quantity_along_path
+from ...models.sensors import MotorNoise, MuscleStage, SensorModel
+from ..sim.closed_loop import ClosedLoopResult, SimulationDiverged, run_closed_loop
+from ..sim.perturbations import Perturbation, PositionField, VelocityField, lateral_field
 
 __all__ = [
     "CURSORS", "DIRECTIONS", "ARMS", "STIFFNESS", "FIELD_GAIN", "WORKSPACE",
@@ -367,7 +367,7 @@ class _Diverged(Exception):
 def _run(exp: BimanualExperiment, policy, n_trials: int, rng, perturbations, *, quiet: bool,
          meta: dict | None = None, workspace: bool = True) -> ClosedLoopResult:
     """run_closed_loop, raising :class:`_Diverged` for a non-finite state
-    (:class:`~mjofc.tasks.closed_loop.SimulationDiverged`) and, with ``workspace``, for a hand
+    (:class:`~mjofc.tasks.sim.closed_loop.SimulationDiverged`) and, with ``workspace``, for a hand
     more than :data:`WORKSPACE` from its start (off for the open-loop replay, which nothing
     holds in place)."""
     body = _quiet(exp.lqg) if quiet else exp.lqg
@@ -500,7 +500,7 @@ def run_and_record(video, rerun, *, cursor: str = "one", direction: str = "right
     F_x = ±field_gain · v_y; ``field_gain`` >= 0, N·s/m, 0 for no field); ``stiffness`` (N/m) the perturbed arm's lateral spring;
     ``trials`` noisy trials (sensory noise, ``seed``); ``video`` (``.mp4``/``.gif``, trial 0
     and ``ghosts`` faint trials, field force arrows, the targets) and ``rerun`` (``.rrd``,
-    :func:`mjofc.tasks.rerun_log.log_trials`): paths, or None to skip one; ``summary``: an
+    :func:`mjofc.tasks.outputs.rerun_log.log_trials`): paths, or None to skip one; ``summary``: an
     optional ``.json`` path for the returned dict. Everything is simulated and checked before
     the first file is written; each file is written atomically and, if a later one fails, the
     earlier ones are removed. Returns the noise-free corrections (``within_correction``,
@@ -510,7 +510,7 @@ def run_and_record(video, rerun, *, cursor: str = "one", direction: str = "right
     Raises ``ValueError`` for a bad argument or when the closed loop diverges (naming the
     stiffness or the field gain).
     """
-    from .render import SUFFIXES
+    from ..outputs.render import SUFFIXES
 
     if direction not in DIRECTIONS:
         raise ValueError(f"direction must be 'leftward' or 'rightward'; got {direction!r}")
@@ -556,12 +556,12 @@ def run_and_record(video, rerun, *, cursor: str = "one", direction: str = "right
     written = []
     try:
         if video is not None:
-            from .render import render_trials
+            from ..outputs.render import render_trials
             render_trials(exp.model, res.qpos, video, t=res.t, targets=targets, forces=forces,
                           ghosts=min(int(ghosts), T - 1), hand_sites=sites)
             written.append(Path(video))
         if rerun is not None:
-            from .rerun_log import log_trials
+            from ..outputs.rerun_log import log_trials
             log_trials(rerun, t=res.t, hand_pos=hand_pos, targets=targets, x=res.x, xhat=res.xhat, u=res.u,
                        muscle_force=res.act, perturbation=forces, gains=np.asarray(exp.policy.L),
                        state_names=list(exp.lqg.state_labels), max_trials=min(int(max_logged_trials), T),
@@ -571,7 +571,7 @@ def run_and_record(video, rerun, *, cursor: str = "one", direction: str = "right
         out["files"] = {"video": None if video is None else str(video), "rerun": None if rerun is None else str(rerun),
                         "summary": None if summary is None else str(summary)}
         if summary is not None:
-            from .results import write_json
+            from ..outputs.results import write_json
             write_json(summary, out)
     except BaseException:
         for p in written:

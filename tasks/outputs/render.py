@@ -4,7 +4,7 @@
 draws, on top of the model's own geometry, the targets (spheres), the perturbation force at each
 hand (an arrow), the hand trail (line segments along the past hand path) and, optionally, other
 trials as semi-transparent "ghosts". The clip is written through
-:func:`mjofc.tasks.results.atomic_write`, so the file is whole or absent.
+:func:`mjofc.tasks.outputs.results.atomic_write`, so the file is whole or absent.
 
 Rendering needs an OpenGL backend. :func:`select_gl_backend` picks one (``MUJOCO_GL`` if set,
 else the first of ``egl``, ``osmesa`` that works, probed in a subprocess so that a failing

@@ -22,13 +22,12 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
-from ..controllers._threads import one_blas_thread
-from ..controllers.linear_sim import realized_cost
-from ..models.lqg_model import LQGModel
+from ...controllers._threads import one_blas_thread
+from ...controllers.linear_sim import realized_cost
+from ...models.lqg_model import LQGModel
 from .perturbations import Perturbation
 from .runtime import (Estimator, Gate, PlantArrays, Sensorimotor, TargetJump, check_gates, check_perturbations,
                       gate_mask, lqg_state)
-from .results import save_npz, to_jsonable
 
 __all__ = ["ClosedLoopResult", "SimulationDiverged", "Gate", "TargetJump", "run_closed_loop"]
 
@@ -75,8 +74,10 @@ class ClosedLoopResult:
             return None
         return realized_cost(self.x, self.u, *self.QR)
 
-    def save(self, path) -> None:
-        """Write all arrays and the metadata to one ``.npz`` (atomically)."""
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every array of the batch by name (dict groups as ``group__site``), with the true
+        state ``x`` and the realized ``cost``; what :func:`mjofc.tasks.outputs.results.save_trials`
+        writes."""
         arrays = {k: getattr(self, k) for k in ("t", "qpos", "qvel", "act", "muscle", "ctrl", "u", "u_noisy",
                                                  "x", "xhat", "y")}
         for group in ("hand", "hand_vel", "perturbation", "delay_states", "targets"):
@@ -84,9 +85,7 @@ class ClosedLoopResult:
                 arrays[f"{group}__{site}"] = arr
         if self.cost is not None:
             arrays["cost"] = self.cost
-        import json
-        arrays["meta"] = np.array(json.dumps(to_jsonable(self.meta)))
-        save_npz(path, **arrays)
+        return arrays
 
 
 # MuJoCo treats a control beyond this as bad and silently replaces it by 0 (mju_isBad)

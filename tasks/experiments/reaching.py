@@ -23,13 +23,13 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from .. import models
-from ..controllers._checks import real_number
-from ..controllers.lqg import FiniteHorizonPolicy, mean_commands, solve_finite_horizon
-from ..models.linearize import linearize, site_ik
-from ..models.lqg_model import LQGModel, along_path, assemble
-from ..models import telescopic_pole
-from ..models.sensors import MotorNoise, MuscleStage, SensorModel
+from ... import models
+from ...controllers._checks import real_number
+from ...controllers.lqg import FiniteHorizonPolicy, mean_commands, solve_finite_horizon
+from ...models.linearize import linearize, site_ik
+from ...models.lqg_model import LQGModel, along_path, assemble
+from ...models import telescopic_pole
+from ...models.sensors import MotorNoise, MuscleStage, SensorModel
 
 __all__ = ["Reach", "arm_reach", "mean_commands", "lateral_direction", "point_mass_reach", "single_joint_reach",
            "pole_targets"]
@@ -151,7 +151,7 @@ def point_mass_reach(target=(0.0, 0.2), duration: float = 0.5, *, damping: float
                      hold: float = 0.05, effort: float = 1e-4) -> Reach:
     """A 2-D point mass (T&J 2002 Suppl. §2 scales: sensors σs·[1 cm, 10 cm/s, 1 N], 4-step
     delay, 40-ms MuJoCo muscle plus one extra 40-ms stage) reaching a target held in a target
-    block ``"target"`` (2 states), so that :class:`~mjofc.tasks.closed_loop.TargetJump` can move it.
+    block ``"target"`` (2 states), so that :class:`~mjofc.tasks.sim.closed_loop.TargetJump` can move it.
     """
     target = _vector("target", target, 2, "(x, y) in m")
     real_number("duration", duration, positive=True, unit="s")

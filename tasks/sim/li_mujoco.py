@@ -27,10 +27,10 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
-from .. import models
-from ..controllers._threads import one_blas_thread
-from ..controllers.infinite_horizon import InfiniteHorizonPolicy
-from ..models.sensors import MuscleStage
+from ... import models
+from ...controllers._threads import one_blas_thread
+from ...controllers.infinite_horizon import InfiniteHorizonPolicy
+from ...models.sensors import MuscleStage
 
 __all__ = ["LiPlant", "single_joint_plant", "point_mass_plant", "LiTrials", "run_li_mujoco"]
 

@@ -1,6 +1,6 @@
 """The two halves of a closed loop, batched over trials, shared by the batched closed loop
-(:mod:`mjofc.tasks.closed_loop`, over ``mujoco.batch``) and the dm-control environments
-(:mod:`mjofc.tasks.suite`, one trial over a ``Physics``):
+(:mod:`mjofc.tasks.sim.closed_loop`, over ``mujoco.batch``) and the dm-control environments
+(:mod:`mjofc.tasks.envs.suite`, one trial over a ``Physics``):
 
 * :class:`Sensorimotor` — the body's side: MuJoCo readings → the sensor models (delay, noise)
   → what the controller receives; the neural command → motor noise → muscle stage → ``ctrl``;
@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..models.lqg_model import LQGModel
-from ..models.naming import body_id, sensor_slice, site_id
+from ...models.lqg_model import LQGModel
+from ...models.naming import body_id, sensor_slice, site_id
 from .perturbations import check_window
 
 __all__ = ["Gate", "TargetJump", "PlantArrays", "Sensorimotor", "Estimator", "gate_mask", "lqg_state",

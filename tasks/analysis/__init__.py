@@ -1,0 +1,3 @@
+"""Measures of simulated trials, pure functions of arrays (trials, time, ...): positional
+variance along the path and the modulation index (:mod:`.trajectory`), submovement
+decomposition and movement durations (:mod:`.submovements`)."""
