@@ -91,13 +91,17 @@ def _check_compatible(policy: LinearPolicy, plant: LQGProblem | None) -> LQGProb
 
 
 def simulate(policy: LinearPolicy, n_trials: int, rng: np.random.Generator, *,
-             plant: LQGProblem | None = None, x1: np.ndarray | None = None) -> LinearTrials:
+             plant: LQGProblem | None = None, x1: np.ndarray | None = None,
+             disturbance: np.ndarray | None = None) -> LinearTrials:
     """Run ``n_trials`` noisy trials of ``policy`` on the linear ``plant`` (default: its own model).
 
     Implements the model of :mod:`mjofc.controllers.lqg` (Todorov 2005 eq 1–2): the control
     noise ``sum_i eps_i C_i u`` and process noise enter the plant; the estimator is driven by
     the noise-free command ``u`` and the noisy, state-dependent observations. ``x1`` (trials, n)
     optionally fixes the initial states (default: drawn from N(plant.x1, plant.S1)).
+    ``disturbance`` (trials, N-1, n) optionally adds w[:, t] to the state x[:, t+1] after the
+    plant's noise, unknown to the estimator (a kick, a force pulse: B·Δu for a command
+    perturbation Δu); it draws nothing, so a zero disturbance gives the same numbers as none.
     The random draws come only from ``rng``; the same seed gives the same numbers.
     Raises ``FloatingPointError`` naming the first trial and step where the run became
     non-finite (a closed loop that diverges on this plant).
@@ -122,12 +126,18 @@ def simulate(policy: LinearPolicy, n_trials: int, rng: np.random.Generator, *,
         if x1.shape != (T, n):
             raise ValueError(f"x1 must have shape (n_trials, n) = {(T, n)}; got {x1.shape}")
         x[:, 0] = x1
+    if disturbance is not None:
+        disturbance = as_array("disturbance", disturbance, copy=False)
+        if disturbance.shape != (T, N - 1, n):
+            raise ValueError(f"disturbance must have shape (n_trials, N-1, n) = {(T, N - 1, n)}; "
+                             f"got {disturbance.shape}")
     xhat[:, 0] = own.x1
     # the running state lives in contiguous (trials, n) arrays: matmul on the strided views
     # x[:, t] would fall off the BLAS path
     xt, xh = np.ascontiguousarray(x[:, 0]), np.ascontiguousarray(xhat[:, 0])
     with one_blas_thread(), np.errstate(over="ignore", invalid="ignore"):
-        _run(policy, own, plant, rng, x, xhat, u, y, xt, xh, (Gξ, Gω, Gη), (has_ξ, has_ω, has_η))
+        _run(policy, own, plant, rng, x, xhat, u, y, xt, xh, (Gξ, Gω, Gη), (has_ξ, has_ω, has_η),
+             disturbance)
         cost = realized_cost(x, u, plant.Q, plant.R)
     out = dict(x=x, xhat=xhat, u=u, y=y)
     if not (np.isfinite(cost).all() and all(np.isfinite(v).all() for v in out.values())):
@@ -135,7 +145,7 @@ def simulate(policy: LinearPolicy, n_trials: int, rng: np.random.Generator, *,
     return LinearTrials(x=x, xhat=xhat, u=u, y=y, cost=cost)
 
 
-def _run(policy, own, plant, rng, x, xhat, u, y, xt, xh, factors, flags):
+def _run(policy, own, plant, rng, x, xhat, u, y, xt, xh, factors, flags, disturbance=None):
     """The time loop of :func:`simulate` (trials batched in every step)."""
     T, N, n, p = x.shape[0], plant.N, plant.n, plant.p
     B, H, C, D = plant.B, plant.H, plant.C, plant.D
@@ -160,6 +170,8 @@ def _run(policy, own, plant, rng, x, xhat, u, y, xt, xh, factors, flags):
             xn += rng.standard_normal((T, 1)) * (ut @ Ci.T)
         if has_ξ:
             xn += rng.standard_normal((T, n)) @ Gξ.T
+        if disturbance is not None:      # known to the plant only
+            xn += disturbance[:, t]
         # estimator step (internal model, noise-free command)
         xhn = xh @ Ai.T + ut @ Bi.T + (yt - xh @ Hi.T) @ K[t].T
         if has_η:

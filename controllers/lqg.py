@@ -350,10 +350,12 @@ def _rel_change(new: np.ndarray, old: np.ndarray) -> float:
     return float(np.linalg.norm(new - old)) / scale
 
 
-def solve_finite_horizon(A, B, H, Q, R, x1, S1, *, C=(), D=(), process_cov=None, sensor_cov=None,
-                         internal_cov=None, max_iter=500, rtol=1e-12, init="kalman",
+def solve_finite_horizon(A, B=None, H=None, Q=None, R=None, x1=None, S1=None, *, C=(), D=(), process_cov=None,
+                         sensor_cov=None, internal_cov=None, max_iter=500, rtol=1e-12, init="kalman",
                          on_max_iter="raise") -> FiniteHorizonPolicy:
-    """Optimal filter gains K and control gains L for the generalized LQG problem.
+    """Optimal filter gains K and control gains L for the generalized LQG problem, given as the
+    matrices or as one :class:`LQGProblem` (``solve_finite_horizon(problem)``, e.g. of
+    :meth:`mjofc.models.lqg_model.LQGModel.problem`; the same numbers as its matrices).
 
     Implements the iteration of Todorov & Jordan 2002 Suppl. eqs 2–3 (Todorov 2005), as in
     Todorov's ``kalman_lqg.m``: each iteration is a forward (filter) pass with the previous L,
@@ -385,8 +387,15 @@ def solve_finite_horizon(A, B, H, Q, R, x1, S1, *, C=(), D=(), process_cov=None,
     if not (isinstance(max_iter, (int, np.integer)) and max_iter >= 1):
         raise ValueError(f"max_iter must be a positive integer; got {max_iter!r}")
     rtol = positive_float("rtol", rtol)
-    problem = make_problem(A, B, H, Q, R, x1, S1, C=C, D=D, process_cov=process_cov,
-                           sensor_cov=sensor_cov, internal_cov=internal_cov)
+    rest = dict(B=B, H=H, Q=Q, R=R, x1=x1, S1=S1, process_cov=process_cov, sensor_cov=sensor_cov, internal_cov=internal_cov)
+    if isinstance(A, LQGProblem):  # its own matrices, validated again at this boundary
+        extra = [k for k, v in rest.items() if v is not None] + [k for k, v in (("C", C), ("D", D)) if len(v)]
+        if extra:
+            raise TypeError(f"solve_finite_horizon(problem) takes every matrix from the problem; got {', '.join(extra)} too")
+        A, C, D, rest = A.A, A.C, A.D, {k: getattr(A, k) for k in rest}
+    elif any(rest[k] is None for k in ("B", "H", "Q", "R", "x1", "S1")):
+        raise TypeError("solve_finite_horizon needs an LQGProblem or the matrices A, B, H, Q, R, x1, S1")
+    problem = make_problem(A, C=C, D=D, **rest)
     with one_blas_thread():  # (n × n) products with n ~ 10–60: one BLAS thread is fastest
         return _iterate(problem, max_iter=int(max_iter), rtol=float(rtol), init=init,
                         on_max_iter=on_max_iter)

@@ -8,6 +8,12 @@ every physical parameter and its source. Parameters passed to :func:`load` / :fu
 applied to that description with ``mujoco.MjSpec`` (parse, edit, compile / ``to_xml``), so
 the files remain the single description of the plants.
 
+A plant from elsewhere is an MJCF file: ``load("path/arm.xml", **params)`` accepts the same
+parameters (damping on joints) and ``site`` (the hand site, default ``"hand"``); it adds the
+sensors mjofc reads, makes plain motors first-order muscle filters and says so
+(:mod:`mjofc.models.adapt`), or refuses the plant with the reason. :func:`check` lists the
+conventions below that a model breaks (``mjofc check-plant FILE`` prints them).
+
 Conventions shared by all plants
     * Actuators are first-order muscle filters implemented by MuJoCo: ``dyntype=
       "filterexact"``, ``dynprm[0]`` = time constant tau (s), gain 1, no bias. ``ctrl`` is the
@@ -44,8 +50,11 @@ from typing import Callable, Iterator
 import mujoco
 import numpy as np
 
+from . import adapt as _adapt
 from . import naming as _naming
 from . import telescopic_pole as _pole
+from .adapt import PlantAdaptedWarning, adaptations
+from .plant_check import HAND_SITE, check
 from .naming import (
     UnknownNameError,
     actuator_id,
@@ -72,6 +81,10 @@ __all__ = [
     "load",
     "make_spec",
     "load_xml",
+    "check",
+    "adaptations",
+    "PlantAdaptedWarning",
+    "HAND_SITE",
     *_naming.__all__,
 ]
 
@@ -157,6 +170,8 @@ def names() -> list[str]:
 
 def parameters(name: str) -> tuple[str, ...]:
     """The keyword parameters that :func:`load` / :func:`xml` accept for plant ``name``."""
+    if _is_file(name):
+        return _FILE_PARAMS
     return _plant(name).params
 
 
@@ -164,8 +179,11 @@ def make_spec(name: str, **params) -> mujoco.MjSpec:
     """Parse plant ``name`` into a ``mujoco.MjSpec`` and apply ``params`` (see the module
     docstring). The returned spec can be edited further, compiled or written out.
 
+    ``name`` may be the path of an MJCF file (:func:`_file_spec`).
     Raises ``ValueError`` for an unknown plant, an unknown parameter or a bad value.
     """
+    if _is_file(name):
+        return _file_spec(name, params)
     plant = _plant(name)
     unknown = [k for k in params if k not in plant.params]
     if unknown:
@@ -176,7 +194,36 @@ def make_spec(name: str, **params) -> mujoco.MjSpec:
     source_kwargs = {k: params[k] for k in plant.source_params if k in params}
     text = plant.source(**source_kwargs)
     spec = mujoco.MjSpec.from_string(text)
+    return _apply(spec, params, plant.damped)
 
+
+# an MJCF file accepts the common parameters (damping on joints) and the hand site's name
+_FILE_PARAMS = _COMMON_PARAMS + ("site",)
+
+
+def _is_file(name) -> bool:
+    return _adapt.is_plant_file(name) and not (isinstance(name, str) and name in _REGISTRY)
+
+
+def _file_spec(path, params: dict) -> mujoco.MjSpec:
+    """The spec of the MJCF file ``path``: brought to the conventions by
+    :func:`mjofc.models.adapt.file_spec` (sensors added, plain motors made muscle filters, ...;
+    a :class:`PlantAdaptedWarning` lists the changes, a plant it cannot repair is refused),
+    then ``params`` applied as for the built-in plants; ``site`` names the hand site
+    (default ``"hand"``)."""
+    unknown = [k for k in params if k not in _FILE_PARAMS]
+    if unknown:
+        raise ValueError(f"unknown parameter {unknown[0]!r} for the MJCF file {str(path)!r}; "
+                         f"it accepts: {', '.join(_FILE_PARAMS)}")
+    site = params.get("site", HAND_SITE)
+    if not isinstance(site, str):
+        raise ValueError(f"parameter 'site' must be a site name (str); got {site!r}")
+    spec = _adapt.file_spec(path, site=site, tau=params.get("tau"))
+    return _apply(spec, {k: v for k, v in params.items() if k != "site"}, "joints")
+
+
+def _apply(spec: mujoco.MjSpec, params: dict, damped: str) -> mujoco.MjSpec:
+    """Apply the (checked) ``params`` to ``spec``; ``damped``: "joints" or "tendons"."""
     if "timestep" in params:
         spec.option.timestep = _number("timestep", params["timestep"], positive=True)
     if "tau" in params:
@@ -187,8 +234,8 @@ def make_spec(name: str, **params) -> mujoco.MjSpec:
             prm[0] = tau
             act.dynprm = prm
     if "damping" in params:
-        elems = list(spec.joints if plant.damped == "joints" else spec.tendons)
-        values = _per_element("damping", params["damping"], len(elems), plant.damped)
+        elems = list(spec.joints if damped == "joints" else spec.tendons)
+        values = _per_element("damping", params["damping"], len(elems), damped)
         for elem, b in zip(elems, values):
             _set_first(elem, "damping", b)
     if "stiffness" in params:
@@ -216,7 +263,10 @@ def xml(name: str, **params) -> str:
 def load(name: str, **params) -> mujoco.MjModel:
     """Compiled ``mujoco.MjModel`` of plant ``name`` with ``params`` applied.
 
-    Example: ``load("telescopic_pole", M=3, tau=0.05)``.
+    ``name``: a registered plant (:func:`names`) or the path of an MJCF file (a plant from
+    elsewhere: joints, force actuators and a hand site are enough; see
+    :mod:`mjofc.models.adapt` for what is added or refused, and :func:`check`).
+    Example: ``load("telescopic_pole", M=3, tau=0.05)``, ``load("arm.xml", tau=0.05, site="tip")``.
     """
     spec = make_spec(name, **params)
     try:
@@ -260,13 +310,17 @@ def _plant(name: str) -> _Plant:
 
 
 def _mujoco_library():
-    """The ``libmujoco`` shared library (ctypes), or None where it cannot be found."""
+    """The ``libmujoco`` shared library beside the ``mujoco`` package (ctypes), or None where
+    none can be loaded."""
     for path in sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*"))):
         try:
             return ctypes.CDLL(path)
         except OSError:
             continue
     return None
+
+
+_XML_PRECISION = ("_mjPRIVATE__get_xml_precision", "_mjPRIVATE__set_xml_precision")
 
 
 @contextlib.contextmanager
@@ -278,15 +332,19 @@ def _exact_xml_floats() -> Iterator[None]:
     keyframe angle pi/4 would come back as 0.785398 and the bimanual shoulder position
     0.10707106781186548 as 0.107071. MuJoCo has no public setting for this; its library
     exports ``_mjPRIVATE__set_xml_precision`` (precision 0 = shortest exact text, the one
-    MuJoCo's own ``ExactFloatPrecision`` uses in its tests). Where that symbol is missing
-    the default precision is kept. Not thread-safe (a process-wide setting).
+    MuJoCo's own ``ExactFloatPrecision`` uses in its tests). Raises ``RuntimeError`` when the
+    library or the symbol cannot be found (another MuJoCo build or version): the text would
+    otherwise silently hold 6-digit numbers that compile to a different model. Not
+    thread-safe (a process-wide setting).
     """
     lib = _mujoco_library()
-    get = getattr(lib, "_mjPRIVATE__get_xml_precision", None) if lib else None
-    set_ = getattr(lib, "_mjPRIVATE__set_xml_precision", None) if lib else None
-    if get is None or set_ is None:
-        yield
-        return
+    missing = [name for name in _XML_PRECISION if lib is None or getattr(lib, name, None) is None]
+    if missing:
+        where = "libmujoco could not be loaded" if lib is None else f"libmujoco has no {', '.join(missing)}"
+        raise RuntimeError(f"cannot write MJCF numbers exactly with mujoco {mujoco.__version__}: {where}; "
+                           "MuJoCo's XML writer would round every number to 6 significant digits, and the text "
+                           "would compile to a different model (load() compiles without writing XML)")
+    get, set_ = (getattr(lib, name) for name in _XML_PRECISION)
     get.restype = ctypes.c_int
     set_.argtypes = [ctypes.c_int]
     previous = get()

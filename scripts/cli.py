@@ -3,6 +3,9 @@
     mjofc list
     mjofc reproduce NAME [NAME ...] | all [--out DIR] [--trials N] [--seed S]
                                           [--plant linear|mujoco] [--quick]
+    mjofc run TASK [--opt NAME=VALUE ...] [--trials N] [--seed S] [--out DIR]
+    mjofc sweep TASK --grid NAME=VALUES [--grid ...] [--opt NAME=VALUE ...] [--trials N] [--seed S]
+                     [--out DIR] [--scheduler tcp://HOST:PORT]
 
 ``reproduce`` writes ``DIR/NAME/`` (figures and metrics.json) per reproduction and
 ``DIR/report.md`` / ``DIR/report.html`` over all of them. Exit status: 0 when every claim held,
@@ -78,34 +81,19 @@ def _cmd_list(args) -> int:
 
 
 def _list_tasks() -> None:
-    """The task registry's tasks, once ``mjofc.tasks.envs.registry`` exists (skipped until then)."""
-    os.environ.setdefault("MUJOCO_GL", "egl")  # the tasks import dm_control: headless, no GLFW window
-    try:
-        from mjofc.tasks.envs import registry
-    except ImportError:
-        return
-    names_fn = getattr(registry, "names", None)
-    if names_fn is None:
-        return
-    names = list(names_fn())
+    """The registered tasks with their options (``mjofc run TASK --opt NAME=VALUE``); a task's
+    ``seed`` option is not listed: ``mjofc run --seed S`` seeds the trials."""
+    from mjofc.tasks.envs import registry
+
+    names = registry.names()
+    width = max([len("name")] + [len(n) for n in names])
     print()
-    print("Tasks (mjofc run TASK):")
-    get = getattr(registry, "get", None)
-    width = max([len("name")] + [len(str(n)) for n in names])
+    print("Tasks (mjofc run TASK [--opt NAME=VALUE ...] [--seed S]):")
     for name in names:
-        title = ""
-        if get is not None:
-            try:
-                task = get(name)
-            except (KeyError, ValueError):
-                task = None
-            title = getattr(task, "title", None) or getattr(task, "description", None) or ""
-        print(f"  {str(name):<{width}}  {title}".rstrip())
-        factory = getattr(task, "factory", None)
-        if factory is not None:
-            import inspect
-            opts = ", ".join(f"{k}={v.default!r}" for k, v in inspect.signature(factory).parameters.items())
-            print(f"  {'':<{width}}    options: {opts}")
+        task = registry.get(name)
+        print(f"  {name:<{width}}  {task.title}".rstrip())
+        opts = ", ".join(f"{k}={v!r}" for k, v in task.options.items() if k != "seed")
+        print(f"  {'':<{width}}    options: {opts}")
 
 
 # --- reproduce -----------------------------------------------------------------------------
@@ -181,6 +169,8 @@ def _cmd_reproduce(args) -> int:
     if skipped:
         print(f"skipping (no {args.plant!r} plant): {', '.join(skipped)}")
     _headless_matplotlib()
+    if args.scheduler:  # the reproductions' sweeps (run_map) go to this Dask cluster
+        os.environ["MJOFC_SCHEDULER"] = args.scheduler
     results = []
     try:
         for name in chosen:
@@ -253,14 +243,12 @@ def _add_run_parser(sub) -> argparse.ArgumentParser:
 
 
 def _cmd_run(args) -> int:
-    if args.video is not None:
-        from mjofc.tasks.outputs.render import select_gl_backend
+    if args.video is not None:  # a missing OpenGL backend: one line, before anything runs
+        from mjofc.tasks.outputs.render import RenderingError, check_rendering
         try:
-            select_gl_backend()  # before dm_control/mujoco rendering loads: EGL, else OSMesa
-        except RuntimeError as exc:
-            raise UsageError(str(exc).splitlines()[0]) from None
-    else:
-        os.environ.setdefault("MUJOCO_GL", "egl")  # headless; no window system needed
+            check_rendering()
+        except RenderingError as exc:
+            raise UsageError(str(exc)) from None
     from mjofc.tasks.runs.task_run import check_outputs, run_task
     from mjofc.tasks.envs.registry import get
 
@@ -281,6 +269,70 @@ def _cmd_run(args) -> int:
     return 0
 
 
+# --- sweep ----------------------------------------------------------------------------------
+def _grid(text: str) -> tuple[str, list]:
+    """``NAME=VALUES``: comma-separated numbers or a Python literal list (ast.literal_eval)."""
+    from mjofc.tasks.runs.sweep import parse_values
+
+    name, sep, values = text.partition("=")
+    if not sep or not name.isidentifier():
+        raise argparse.ArgumentTypeError(f"must look like NAME=VALUES, e.g. field_gain=0,5,10; got {text!r}")
+    try:
+        return name, parse_values(values)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _add_sweep_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "sweep", help="run a task at every point of a grid of options (a table and a figure)",
+        description="Run TASK (as 'mjofc run') at every point of the grid of the --grid options (their full "
+                    "product), each point with its own seed drawn from --seed, on local processes or a Dask "
+                    "cluster; write OUT/sweep.csv (one row per point: options, seed, every scalar metric and "
+                    "its standard error), OUT/sweep.png (the headline metrics against the first swept option) "
+                    "and OUT/sweep.json.")
+    p.add_argument("task", metavar="TASK", help="a task name, as listed by 'mjofc list'")
+    p.add_argument("--grid", metavar="NAME=VALUES", type=_grid, action="append", required=True,
+                   help="a swept option: comma-separated values (field_gain=0,5,10,15) or a Python list "
+                   "('target_size=[(0.01, 0.01), (0.01, 0.2)]'); repeatable (the grid is the product)")
+    p.add_argument("--opt", metavar="NAME=VALUE", type=_option, action="append", default=[],
+                   help="a fixed task option, e.g. --opt field=curl; repeatable")
+    p.add_argument("--trials", metavar="N", type=_int_at_least(1, "an integer >= 1"), default=100,
+                   help="trials per grid point (default 100)")
+    p.add_argument("--seed", metavar="S", type=_seed, default=0, help="random seed of the sweep (default 0)")
+    p.add_argument("--out", metavar="DIR", type=Path, default=None, help="output folder (default out/TASK-sweep)")
+    p.add_argument("--processes", metavar="P", type=_int_at_least(1, "an integer >= 1"), default=None,
+                   help="local worker processes (default: MJOFC_PROCESSES or the number of CPUs; 1: this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="a Dask scheduler to run the points on, e.g. tcp://HOST:8786 (default: the environment "
+                   "variable MJOFC_SCHEDULER, else local processes)")
+    p.set_defaults(func=_cmd_sweep)
+    return p
+
+
+def _cmd_sweep(args) -> int:
+    from mjofc.tasks.runs.sweep import HEADLINE, OUTPUTS, sweep
+    from mjofc.tasks.outputs.results import check_output_folder
+
+    out = args.out or Path("out") / f"{args.task}-sweep"
+    grid = dict(args.grid)
+    if len(grid) < len(args.grid):
+        raise UsageError("an option is given twice with --grid; give each swept option once")
+    try:  # the destination, before anything runs
+        check_output_folder(out, OUTPUTS, label="--out")
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    _headless_matplotlib()
+    df = sweep(args.task, grid, trials=args.trials, seed=args.seed, options=dict(args.opt),
+               processes=args.processes, scheduler=args.scheduler, out=out)
+    shown = list(grid) + [c for c in df.columns if c.endswith(HEADLINE)]
+    print(f"{args.task}: {len(df)} grid points x {args.trials} trials -> {out}")
+    print(df[shown].to_string(index=False, float_format=lambda v: f"{v:.5g}"))
+    for name in OUTPUTS:
+        print(f"  {name}: {out / name}")
+    return 0
+
+
 # --- parser --------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="A MuJoCo testbed for optimal feedback control: "
@@ -290,9 +342,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 
-    p = sub.add_parser("list", help="list the reproductions (and tasks)",
-                       description="List the reproductions: name, default trial count, plants "
-                       "and title (and the tasks of mjofc.tasks.envs.registry when it exists).")
+    p = sub.add_parser("list", help="list the reproductions and the tasks",
+                       description="List the reproductions (name, default trial count, plants, title) "
+                       "and the tasks of 'mjofc run' (name, title, options).")
     p.set_defaults(func=_cmd_list)
 
     p = sub.add_parser(
@@ -319,9 +371,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true",
                    help="quick mode: reduced work where a reproduction supports it "
                    "(e.g. sweeps run in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="run the reproductions' sweeps on this Dask cluster (e.g. tcp://HOST:8786; default: "
+                   "the environment variable MJOFC_SCHEDULER, else local processes)")
     p.set_defaults(func=_cmd_reproduce)
 
     _add_run_parser(sub)
+    _add_sweep_parser(sub)
     from mjofc.scripts import fit_stiffness  # mjofc fit-stiffness DATA.csv (Diedrichsen 2007)
     fit_stiffness.add_parser(sub)
     return parser

@@ -3,8 +3,8 @@
 The least-squares fit of Diedrichsen 2007 (Suppl., "Sensitivity Analysis of Arm Stiffness"):
 the observed lateral velocity of the perturbed (left) hand in a lateral force field against the
 model's (two-cursor task by default), over the arm's stiffness. The fit itself is
-:func:`mjofc.models.diedrichsen.fit_stiffness`; this module reads the data file, runs it,
-prints the result and (with ``--out``) writes ``DIR/fit.json`` and ``DIR/fit.png``.
+:func:`mjofc.tasks.experiments.stiffness_fit.fit_stiffness`; this module reads the data file,
+runs it, prints the result and (with ``--out``) writes ``DIR/fit.json`` and ``DIR/fit.png``.
 
 Data file: CSV with a header row and (at least) the columns
 
@@ -59,6 +59,8 @@ def _non_negative_float(text: str) -> float:
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``fit-stiffness`` to an argparse ``subparsers`` object; return its parser."""
     from ..models import diedrichsen as dm
+    from ..tasks.experiments import diedrichsen as de
+    from ..tasks.experiments import stiffness_fit as sf
 
     p = subparsers.add_parser(
         "fit-stiffness", help="fit the perturbed arm's stiffness to a lateral-velocity trace "
@@ -66,8 +68,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description="Least-squares fit of the stiffness of the perturbed (left) arm: the "
         "observed lateral velocity of the perturbed hand in a lateral force field against the "
         "model of Diedrichsen 2007 (Suppl. eqs S1-S10). DATA.csv needs a header with the columns "
-        f"{COLUMNS[0]} (s from movement start, strictly increasing, within 0-{dm.MT:g} s) and "
-        f"{COLUMNS[1]} (m/s, positive rightward), at least {dm.MIN_FIT_SAMPLES} rows.",
+        f"{COLUMNS[0]} (s from movement start, strictly increasing, within 0-{de.MT:g} s) and "
+        f"{COLUMNS[1]} (m/s, positive rightward), at least {sf.MIN_FIT_SAMPLES} rows.",
         epilog="Writes DIR/fit.json and DIR/fit.png with --out; prints the fitted stiffness.")
     p.add_argument("data", metavar="DATA.csv",
                    help=f"CSV file with the columns {COLUMNS[0]},{COLUMNS[1]} (header row required)")
@@ -149,6 +151,8 @@ def run(args) -> int:
     written atomically (figure first, fit.json last).
     """
     from ..models import diedrichsen as dm
+    from ..tasks.experiments import diedrichsen as de
+    from ..tasks.experiments import stiffness_fit as sf
     from ..tasks.outputs.results import write_json
 
     if args.min_stiffness >= args.max_stiffness:
@@ -158,8 +162,8 @@ def run(args) -> int:
     if out is not None and out.exists() and not out.is_dir():
         raise ValueError(f"--out {str(out)!r} exists and is not a folder")
     time_s, velocity = load_velocity_csv(args.data)
-    dm.check_velocity_data(time_s, velocity, horizon=dm.MT, names=COLUMNS)
-    res = dm.fit_stiffness(time_s, velocity, field_gain=dm.field_gain_for(args.field, args.field_gain),
+    sf.check_velocity_data(time_s, velocity, horizon=de.MT, names=COLUMNS)
+    res = sf.fit_stiffness(time_s, velocity, field_gain=dm.field_gain_for(args.field, args.field_gain),
                            cursor=args.cursor, bounds=(args.min_stiffness, args.max_stiffness))
     print(f"fitted stiffness: {res.stiffness:.2f} N/m (rms residual {res.rms_residual:.4g} m/s, "
           f"R² {res.r_squared:.3f}, {res.n_samples} samples, {args.cursor}-cursor model, {args.field} field "

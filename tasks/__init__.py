@@ -19,8 +19,9 @@ Where a new piece goes: a perturbation → ``sim/perturbations.py``; a metric �
 a new task → a factory in ``envs/suite.py`` over a builder in ``experiments/``; an output
 format → ``outputs/``; a new experiment of a paper → a module in ``reproductions/<paper>/``.
 
-``mjofc.tasks.load(name, **options)`` builds a registered dm-control environment and
-``mjofc.tasks.names()`` lists them (imported lazily: dm_control loads only when asked).
+``mjofc.tasks.load(name, **options)`` builds a registered dm-control environment,
+``mjofc.tasks.names()`` lists them and ``mjofc.tasks.sweep(task, grid, ...)`` runs a task over a
+grid of options into a pandas DataFrame (imported lazily: dm_control loads only when asked).
 """
 
 
@@ -32,3 +33,10 @@ def load(name: str, **options):
 def names(tag: str | None = None) -> list[str]:
     from .envs.registry import names as _names
     return _names(tag)
+
+
+def sweep(task: str, grid, **kwargs):
+    """``task`` at every point of ``grid`` ({option: [values]}) as a pandas DataFrame, one row per
+    point (:func:`mjofc.tasks.runs.sweep.sweep`: ``trials``, ``seed``, ``options``, ``out``, ...)."""
+    from .runs.sweep import sweep as _sweep
+    return _sweep(task, grid, **kwargs)

@@ -1,6 +1,4 @@
-"""Test session set-up: headless rendering through EGL unless the user chose a backend (must
-happen before mujoco/dm_control are imported)."""
+"""Test session set-up: importing mjofc first sets ``MUJOCO_GL`` (headless EGL unless the user
+chose a backend) before any test module imports mujoco or dm_control."""
 
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")
+import mjofc  # noqa: F401

@@ -9,6 +9,7 @@ import os
 
 import numpy as np
 import pytest
+from dm_control.utils import containers
 
 from mjofc.scripts.cli import main
 from mjofc.tasks import reproductions
@@ -90,7 +91,9 @@ def test_registry_load_turns_a_type_error_into_a_clear_message(monkeypatch):
     def fake(gain=1.0):
         return gain + 1
 
-    monkeypatch.setitem(registry._TASKS, "fake", registry.TaskEntry("fake", fake, (), "a fake task"))
+    suite = containers.TaggedTasks()
+    suite.add()(fake)
+    monkeypatch.setattr(registry, "SUITE", suite)
     with pytest.raises(ValueError, match=r"task 'fake': an option has a value of the wrong type .*"
                                          r"options given: gain='x'; .*defaults.*gain=1\.0"):
         registry.load("fake", gain="x")
@@ -117,7 +120,7 @@ def test_reaching_factories_name_bad_arguments(factory, kwargs, message):
 
 def test_environment_refuses_a_jump_outside_the_trial_or_of_the_wrong_size():
     from mjofc.tasks.sim.runtime import TargetJump
-    from mjofc.tasks.envs.suite import make_environment
+    from mjofc.tasks.envs.environment import make_environment
 
     reach = reaching.point_mass_reach(duration=0.1)
     with pytest.raises(ValueError, match=r"target jump time must be .* inside the trial \(0 to 0\.1 s.*got 0\.1"):

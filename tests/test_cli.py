@@ -220,15 +220,15 @@ def test_run_recording_reads_back_with_the_logged_commands(tmp_path):
 
 def test_fit_stiffness_through_the_mjofc_command(tmp_path):
     """Diedrichsen 2007: `mjofc fit-stiffness DATA.csv` recovers the stiffness of simulated data."""
-    from mjofc.tasks.reproductions import diedrichsen2007 as d
+    from mjofc.tasks.reproductions.diedrichsen2007.fit import synthetic_observation
 
-    t, v = d.synthetic_observation(200, np.random.default_rng(0), stiffness=129.9)
+    t, v = synthetic_observation(200, np.random.default_rng(0), stiffness=129.9)
     data = tmp_path / "profile.csv"
     data.write_text("time_s,lateral_velocity_m_s\n" + "".join(f"{a},{b}\n" for a, b in zip(t, v)))
     assert main(["fit-stiffness", str(data), "--out", str(tmp_path / "fit")]) == 0
     fit = json.loads((tmp_path / "fit" / "fit.json").read_text())
     k = fit["stiffness_n_per_m"]
-    # 200 noisy trials averaged: the fit is within 5 % of the true 129.9 N/m (issue 6 §2)
+    # 200 noisy trials averaged: the fit is within 5 % of the true 129.9 N/m
     assert abs(k - 129.9) < 0.05 * 129.9, fit
 
 

@@ -8,9 +8,12 @@ import numpy as np
 import pytest
 
 from mjofc.controllers.linear_sim import moments
+from mjofc.controllers.lqg import mean_path as lqg_mean_path
 from mjofc.models import diedrichsen as dm
 from mjofc.scripts import fit_stiffness as script
-from mjofc.tasks.reproductions import diedrichsen2007 as rep
+from mjofc.tasks.experiments import diedrichsen as de
+from mjofc.tasks.experiments import stiffness_fit as sf
+from mjofc.tasks.reproductions.diedrichsen2007 import euclidean
 
 from reproduction_run import run_checked
 
@@ -22,7 +25,7 @@ def plant():
 
 @pytest.fixture(scope="module")
 def policies():
-    return {c: rep.controller(c) for c in ("one", "two")}
+    return {c: euclidean.controller(c) for c in ("one", "two")}
 
 
 def run(name, tmp_path, trials):
@@ -83,13 +86,16 @@ def test_solver_is_riccati_S10_and_the_kalman_filter(plant, policies):
 def test_unperturbed_reach_and_mean_path_match_the_library_moments(plant, policies):
     ix = plant.index
     for policy in policies.values():
-        x, _ = dm.mean_path(policy)
+        x = lqg_mean_path(policy.problem, policy.L)
         # 10-cm reach ends within 1 mm of the target, at rest (speed < 1 mm/s)
         for hand in dm.HANDS:
-            assert x[-1, ix[f"{hand}.p"]] == pytest.approx([0.0, dm.REACH], abs=1e-3)
+            assert x[-1, ix[f"{hand}.p"]] == pytest.approx([0.0, de.REACH], abs=1e-3)
             assert np.abs(x[-1, ix[f"{hand}.v"]]).max() < 1e-3
-        true = dm.true_problem(policy.problem, dm.perturbed_plant(plant, field_gain=-5.0, stiffness=129.9))
-        x_field, _ = dm.mean_path(policy, true.A)
+        # on the policy's own model the estimate is the state: the loop with the estimator gives
+        # the controllers' mean path exactly
+        np.testing.assert_array_equal(de.mean_path(policy, policy.problem.A)[0], x)
+        true = de.true_problem(policy.problem, dm.perturbed_plant(plant, field_gain=-5.0, stiffness=129.9))
+        x_field, _ = de.mean_path(policy, true.A)
         np.testing.assert_allclose(x_field, moments(policy, plant=true).x_mean, atol=1e-12)
 
 
@@ -145,7 +151,7 @@ def test_fit_reproduction_recovers_the_stiffness(tmp_path):
 # --- the fit and its command ---------------------------------------------------------------
 @pytest.fixture(scope="module")
 def clean_trace(plant, policies):
-    r = dm.field_response(policies["two"], plant, field_gain=5.0, stiffness=129.9)
+    r = de.field_response(policies["two"], plant, field_gain=5.0, stiffness=129.9)
     return r.time, r.field[:, plant.index["L.v"][0]]
 
 
@@ -154,7 +160,7 @@ def test_fit_recovers_a_known_stiffness_from_noisy_data(plant, policies, clean_t
     t, v = clean_trace
     # white noise of s.d. 0.02 m/s, 18 % of the 0.11 m/s peak; errors were < 1 % over 10 seeds
     noisy = v + np.random.default_rng(seed).normal(0.0, 0.02, v.size)
-    res = dm.fit_stiffness(t, noisy, field_gain=5.0, policy=policies["two"], plant=plant)
+    res = sf.fit_stiffness(t, noisy, field_gain=5.0, policy=policies["two"], plant=plant)
     assert res.stiffness == pytest.approx(129.9, rel=0.05)
     assert not res.at_bound and res.rms_residual == pytest.approx(0.02, rel=0.3)
     # R² = 1 - SSE/SST: the noise variance is (0.02 / 0.10)² = 4 % of the trace's: R² 0.96-0.97 (> 0.8)
@@ -242,9 +248,9 @@ def test_divergent_stiffness_and_field_gain_are_refused(plant, policies, clean_t
     # b = 1,000 N·s/m drives the hand metres off: refused rather than measured
     with pytest.raises(ValueError, match="closed loop diverges with stiffness 129.9 N/m and field "
                                          "gain 1000 N·s/m: the left hand is more than 1 m"):
-        dm.field_response(policies["two"], plant, field_gain=1000.0)
+        de.field_response(policies["two"], plant, field_gain=1000.0)
     t, v = clean_trace
     with pytest.raises(ValueError, match="makes the plant diverge"):
-        dm.fit_stiffness(t, v, field_gain=5.0, bounds=(0, 30000), policy=policies["two"], plant=plant)
+        sf.fit_stiffness(t, v, field_gain=5.0, bounds=(0, 30000), policy=policies["two"], plant=plant)
     with pytest.raises(ValueError, match="field_gain must be a finite, non-zero number"):
-        dm.fit_stiffness(t, v, field_gain=0.0, policy=policies["two"], plant=plant)
+        sf.fit_stiffness(t, v, field_gain=0.0, policy=policies["two"], plant=plant)

@@ -1,4 +1,4 @@
-"""Diedrichsen 2007 on the MuJoCo pair (issue 6 §3): the builder's structure, the planned reach,
+"""Diedrichsen 2007 on the MuJoCo pair: the builder's structure, the planned reach,
 the path spring, the correction measures, the reproductions' claims on ``--plant mujoco``
 (gains, Fig. S1, Fig. S3 and the combined one), the video/recording run, divergence and bad
 input."""
@@ -9,18 +9,19 @@ import numpy as np
 import pytest
 
 from mjofc import models
-from mjofc.models import diedrichsen as dm
-from mjofc.tasks.experiments import bimanual as bm
 from mjofc.tasks import reproductions
-from mjofc.tasks.reproductions import diedrichsen2007 as euclid
-from mjofc.tasks.reproductions import diedrichsen2007_mujoco as rep
+from mjofc.tasks.experiments import bimanual as bm
+from mjofc.tasks.experiments import bimanual_runs as br
+from mjofc.tasks.experiments import diedrichsen as de
+from mjofc.tasks.reproductions.diedrichsen2007 import euclidean, fig_s3, metrics, pair
+from mjofc.tasks.runs.bimanual_record import run_and_record
 
 L_SITE, R_SITE = bm.PERTURBED_SITE, bm.OTHER_SITE
 
 
 @pytest.fixture(scope="module")
 def exps():
-    return {c: rep.experiment(c) for c in bm.CURSORS}
+    return {c: pair.experiment(c) for c in bm.CURSORS}
 
 
 # --- model ---------------------------------------------------------------------------------
@@ -55,7 +56,7 @@ def test_effort_is_the_euclidean_end_point_force_cost(exps):
         for _ in range(3):
             tau = rng.standard_normal(2)
             F = np.linalg.solve(J.T, tau)                       # τ = Jᵀ F
-            assert tau @ exp.R[np.ix_(cols, cols)] @ tau == pytest.approx(dm.COST["w_u"] * F @ F, rel=1e-12)
+            assert tau @ exp.R[np.ix_(cols, cols)] @ tau == pytest.approx(de.COST["w_u"] * F @ F, rel=1e-12)
 
 
 def test_planned_reach_is_mirror_symmetric_and_reaches_the_targets(exps):
@@ -75,7 +76,7 @@ def test_planned_reach_is_mirror_symmetric_and_reaches_the_targets(exps):
 
 def test_path_spring_leaves_the_plan_alone_and_resists_deviations(exps):
     exp = exps["two"]
-    r = bm.field_response(exp, 5.0, bm.STIFFNESS)
+    r = br.field_response(exp, 5.0, bm.STIFFNESS)
     for s in (L_SITE, R_SITE):
         np.testing.assert_array_equal(r.base[s], exp.plan[s])       # no force on the planned path
     spring = bm.plant_perturbations(exp, 0.0, 100.0)[0]
@@ -88,8 +89,8 @@ def test_path_spring_leaves_the_plan_alone_and_resists_deviations(exps):
 
 
 def test_correction_measures_are_the_euclidean_definition(exps):
-    r = bm.field_response(exps["one"], -5.0, bm.STIFFNESS)
-    c = bm.correction_measures(r)
+    r = br.field_response(exps["one"], -5.0, bm.STIFFNESS)
+    c = br.correction_measures(r)
     vy = r.base_vel[L_SITE][:, 1]
     w = slice(0, int(np.flatnonzero(vy >= 0.1 * vy.max())[-1]) + 1)
     dP = -(r.field[L_SITE][w, 0] - r.base[L_SITE][w, 0])
@@ -117,15 +118,15 @@ def test_reproduction_claims_hold_on_mujoco(tmp_path):
                 "within_correction_two_cursor", "between_correction_one_cursor", "between_correction_two_cursor"):
         assert np.isfinite(m[key])
     # the claims, as numbers
-    assert m["offdiag_gain_ratio_two_cursor"] < rep.ZERO < 0.1 < m["offdiag_gain_ratio_one_cursor"]
-    assert abs(m["between_correction_two_cursor"]) < rep.ZERO
+    assert m["offdiag_gain_ratio_two_cursor"] < metrics.ZERO < 0.1 < m["offdiag_gain_ratio_one_cursor"]
+    assert abs(m["between_correction_two_cursor"]) < metrics.ZERO
     assert m["between_correction_one_cursor_leftward"] > 0.01 and m["between_correction_one_cursor_rightward"] > 0.01
     assert m["within_correction_one_cursor"] > 0.5 and m["within_correction_two_cursor"] > 0.5
     assert m["noisy_unperturbed_hand_max_change_two_cursor_leftward_m"] == 0.0
     failed = [c.text for c in res.claims if not c.held]
     assert not failed, failed
     # the Euclidean numbers are the Euclidean reproduction's
-    assert m["euclidean_between_correction_one_cursor"] == euclid.corrections("one")["between"]
+    assert m["euclidean_between_correction_one_cursor"] == euclidean.corrections("one")["between"]
 
 
 
@@ -146,7 +147,7 @@ def test_gains_on_mujoco_share_the_linear_metrics_and_claims(tmp_path):
     assert {p.name for p in mj.figures} == {"gains_mujoco.png"}
     m = mj.metrics
     assert m["offdiag_gain_ratio_two_cursor"] == 0.0 < 0.1 < m["offdiag_gain_ratio_one_cursor"]
-    assert m["offdiag_gain_ratio_one_cursor"] == bm.offdiag_gain_ratio(rep.experiment("one"))
+    assert m["offdiag_gain_ratio_one_cursor"] == bm.offdiag_gain_ratio(pair.experiment("one"))
     assert mj.all_held, [c for c in mj.claims if not c.held]
 
 
@@ -168,7 +169,7 @@ def test_figS1_on_mujoco_holds_its_claims(tmp_path):
         assert m[f"within_correction_one_cursor_{d}"] > 0.5 and m[f"within_correction_two_cursor_{d}"] > 0.5
     assert m["between_peak_ratio_one_cursor"] > 0.2
     # the same numbers as the pair's own correction runs
-    assert m["between_correction_one_cursor"] == pytest.approx(rep.mujoco_corrections("one")["between"], rel=1e-12)
+    assert m["between_correction_one_cursor"] == pytest.approx(pair.mujoco_corrections("one")["between"], rel=1e-12)
     assert mj.all_held, [c for c in mj.claims if not c.held]
 
 
@@ -179,7 +180,7 @@ def test_figS3_on_mujoco_within_rises_and_between_falls_with_stiffness(tmp_path)
     m = res.metrics
     ks = np.asarray(m["stiffness_values"])
     w, b = np.asarray(m["within_vs_stiffness"]), np.asarray(m["between_vs_stiffness"])
-    assert list(ks) == list(euclid.STIFFNESS_SWEEP) and len(w) == len(b) == 11
+    assert list(ks) == list(fig_s3.STIFFNESS_SWEEP) and len(w) == len(b) == 11
     # as on the Euclidean model: strictly monotone over 0 -> 3200 N/m (0.21 -> 0.99, 0.053 -> 0.0018)
     assert np.all(np.diff(w) > 0) and np.all(np.diff(b) < 0)
     assert w[0] < 0.5 < 0.99 < w[-1] and b[0] > 0.04 > 0.01 > b[-1] > 0
@@ -187,10 +188,10 @@ def test_figS3_on_mujoco_within_rises_and_between_falls_with_stiffness(tmp_path)
     assert all(v == 0.0 for v in m["between_vs_stiffness_two_cursor"])
     # the fitted stiffness's point is Fig. S1's number
     i = list(ks).index(bm.STIFFNESS)
-    assert w[i] == pytest.approx(rep.mujoco_corrections("one")["within"], rel=1e-12)
+    assert w[i] == pytest.approx(pair.mujoco_corrections("one")["within"], rel=1e-12)
     held = {c.text: c.held for c in res.claims}
-    lin = [c.text for c in euclid.figS3_claims(euclid.s3_metrics(ks, euclid.sweep(euclid._sweep_point, ks,
-                                                                                 processes=1)))]
+    lin = [c.text for c in metrics.figS3_claims(metrics.s3_metrics(ks, fig_s3.sweep(euclidean.sweep_point, ks,
+                                                                                   processes=1)))]
     assert list(held) == lin                                                   # one claim code
     assert held["within-hand correction rises with stiffness (one cursor)"]
     assert held["between-hand correction falls with stiffness (one cursor)"]
@@ -205,15 +206,15 @@ def test_figS3_on_mujoco_within_rises_and_between_falls_with_stiffness(tmp_path)
 def test_figS3_on_mujoco_refuses_a_divergent_stiffness_and_writes_nothing(tmp_path, monkeypatch):
     # the explicit spring on the 10-ms Euler step diverges between 30,000 and 33,000 N/m
     with pytest.raises(ValueError, match=r"^stiffness = 40000 N/m makes the closed loop diverge"):
-        rep.sweep_point(("one", 40000.0))
-    monkeypatch.setattr(euclid, "STIFFNESS_SWEEP", (0.0, 129.9, 40000.0))
+        pair.sweep_point(("one", 40000.0))
+    monkeypatch.setattr(fig_s3, "STIFFNESS_SWEEP", (0.0, 129.9, 40000.0))
     with pytest.raises(ValueError, match=r"^stiffness = 40000 N/m makes the closed loop diverge"):
         reproductions.run("diedrichsen2007-figS3", tmp_path / "m", plant="mujoco", quick=True)
     assert not (tmp_path / "m" / "metrics.json").exists()
 
 
 def test_fit_recovers_the_stiffness_on_mujoco(tmp_path):
-    """Issue 6 §2 on the pair: noisy MuJoCo trials at 129.9 N/m, fitted with the pair as the model
+    """The stiffness fit on the pair: noisy MuJoCo trials at 129.9 N/m, fitted with the pair as the model
     (the same grid-and-refine search as on the Euclidean model). 120 trials: the mean trace's
     sampling error moves the fit by ~2 %, inside the 5 % claim."""
     res = reproductions.run("diedrichsen2007-fit", tmp_path, plant="mujoco", trials=120, quick=True)
@@ -226,7 +227,7 @@ def test_run_and_record_writes_a_video_and_a_recording(tmp_path):
     from mjofc.tasks.outputs.rerun_log import read_recording
 
     video, rrd, summary = tmp_path / "bi.mp4", tmp_path / "bi.rrd", tmp_path / "bi.json"
-    out = bm.run_and_record(video, rrd, cursor="one", direction="leftward", trials=3, ghosts=1, summary=summary)
+    out = run_and_record(video, rrd, cursor="one", direction="leftward", trials=3, ghosts=1, summary=summary)
     assert video.stat().st_size > 5_000 and rrd.stat().st_size > 10_000
     assert out["files"] == {"video": str(video), "rerun": str(rrd), "summary": str(summary)}
     assert json.loads(summary.read_text())["between_correction"] == pytest.approx(out["between_correction"])
@@ -242,12 +243,12 @@ def test_run_and_record_writes_a_video_and_a_recording(tmp_path):
 def test_divergence_names_the_parameter_and_writes_nothing(tmp_path, exps, kwargs, name):
     k, b = kwargs.get("stiffness", bm.STIFFNESS), kwargs.get("field_gain", bm.FIELD_GAIN)
     with pytest.raises(ValueError, match=rf"^{name} = .* makes the closed loop diverge.*trial 0 at step \d+"):
-        bm.field_response(exps["two"], b, k)
+        br.field_response(exps["two"], b, k)
     with pytest.raises(ValueError, match=rf"^{name} = "):
-        bm.noisy_trials(exps["two"], b, k, 4, np.random.default_rng(0))
+        br.noisy_trials(exps["two"], b, k, 4, np.random.default_rng(0))
     video, rrd = tmp_path / "v.mp4", tmp_path / "r.rrd"
     with pytest.raises(ValueError, match=rf"^{name} = "):
-        bm.run_and_record(video, rrd, trials=2, **kwargs)
+        run_and_record(video, rrd, trials=2, **kwargs)
     assert not video.exists() and not rrd.exists() and not any(tmp_path.iterdir())
 
 
@@ -263,19 +264,19 @@ def test_divergence_names_the_parameter_and_writes_nothing(tmp_path, exps, kwarg
 ])
 def test_bad_arguments_are_refused_before_anything_runs(tmp_path, kwargs, match):
     with pytest.raises(ValueError, match=match):
-        bm.run_and_record(tmp_path / "v.mp4", tmp_path / "r.rrd", **kwargs)
+        run_and_record(tmp_path / "v.mp4", tmp_path / "r.rrd", **kwargs)
     assert not any(tmp_path.iterdir())
 
 
 def test_bad_paths_and_builder_arguments(tmp_path, exps):
     with pytest.raises(ValueError, match="must end in one of .mp4, .gif"):
-        bm.run_and_record(tmp_path / "v.avi", None)
+        run_and_record(tmp_path / "v.avi", None)
     with pytest.raises(ValueError, match="must end in .rrd"):
-        bm.run_and_record(None, tmp_path / "r.txt")
+        run_and_record(None, tmp_path / "r.txt")
     with pytest.raises(ValueError, match="must end in .json"):
-        bm.run_and_record(tmp_path / "v.mp4", None, summary=tmp_path / "s.txt")
+        run_and_record(tmp_path / "v.mp4", None, summary=tmp_path / "s.txt")
     with pytest.raises(ValueError, match="video path, a rerun path or both"):
-        bm.run_and_record(None, None)
+        run_and_record(None, None)
     with pytest.raises(ValueError, match="cursor must be 'one' or 'two'"):
         bm.build("both")
     with pytest.raises(ValueError, match="whole number of time steps"):

@@ -9,9 +9,11 @@ keep the file well under 90 s on two cores; each tolerance below says why it hol
 import numpy as np
 import pytest
 
+from mjofc.controllers.infinite_horizon import expected_path
 from mjofc.tasks import reproductions
 from mjofc.tasks.analysis import submovements as sm
-from mjofc.tasks.reproductions import li2018 as rep
+from mjofc.tasks.reproductions.li2018 import common as rep
+from mjofc.tasks.reproductions.li2018.fig6 import blind_conditions
 
 from reproduction_run import run_checked
 
@@ -148,9 +150,9 @@ def test_expected_path_is_the_monte_carlo_mean():
     """The noise-free recursion of expected_path is the mean of simulate_sde (gates and a jump
     included): 400 trials, every time point within 5 s.e. (about 1,200 correlated points)."""
     pol = rep.policy("arm")
-    cond = rep.blind_conditions()[1]
+    cond = blind_conditions()[1]
     res = rep._simulate_condition((pol, cond, 400, [7], "arm", "linear"))
-    X = rep.expected_path(pol, cond)
+    X = expected_path(pol, cond.x0, cond.duration, dt=rep.DT, gates=cond.gates, jumps=cond.jumps)
     for mc, ex in ((res["e"], rep.F * X[:, 0]), (res["v"], rep.F * X[:, 1])):
         se = mc.std(0, ddof=1) / np.sqrt(mc.shape[0])
         assert np.all(np.abs(mc.mean(0) - ex) <= 5 * se + 1e-9)
@@ -248,7 +250,7 @@ def test_fig10_point_mass_with_one_policy(tmp_path):
 
 
 def test_fig6_on_the_mujoco_plant_with_the_same_policy(tmp_path):
-    """`--plant mujoco`: the same fixed policy on the MJCF single-joint arm (tasks/li_mujoco)."""
+    """`--plant mujoco`: the same fixed policy on the MJCF single-joint arm (tasks/sim/li_mujoco)."""
     res = reproductions.run("li2018-fig6", tmp_path / "mj", trials=60, seed=0, plant="mujoco", quick=True)
     assert res.all_held, [(c.text, c.detail) for c in res.claims if not c.held]
 

@@ -180,6 +180,31 @@ def test_same_seed_same_numbers():
     assert not np.array_equal(a.x, c.x)
 
 
+def test_disturbance_enters_the_plant_only_and_draws_nothing():
+    """simulate's ``disturbance`` w (a kick): zero w gives the numbers of no w (every noise kind
+    present, so the draws are unchanged); w at step s adds w[s] to x[s+1] and leaves all earlier
+    states and the estimate x̂[s+1] as they were (the estimator does not know it); with the
+    noise draws fixed the loop is linear, so 2 w gives twice the deviation."""
+    pol = solve_random(random_problem(9))
+    T, N, n = 30, pol.N, pol.problem.n
+    base = simulate(pol, T, np.random.default_rng(5))
+    zero = simulate(pol, T, np.random.default_rng(5), disturbance=np.zeros((T, N - 1, n)))
+    assert all(np.array_equal(getattr(zero, k), getattr(base, k)) for k in ("x", "xhat", "u", "y", "cost"))
+    s = 10
+    w = np.zeros((T, N - 1, n))
+    w[:, s] = np.random.default_rng(6).standard_normal((T, n))
+    one = simulate(pol, T, np.random.default_rng(5), disturbance=w)
+    two = simulate(pol, T, np.random.default_rng(5), disturbance=2 * w)
+    assert np.array_equal(one.x[:, :s + 1], base.x[:, :s + 1])
+    assert np.array_equal(one.xhat[:, :s + 2], base.xhat[:, :s + 2])
+    assert not np.allclose(one.xhat[:, s + 2], base.xhat[:, s + 2])   # it learns of it from y[s+1]
+    scale = np.abs(base.x).max()
+    assert np.allclose(one.x[:, s + 1] - base.x[:, s + 1], w[:, s], rtol=0, atol=1e-12 * scale)
+    assert np.allclose(two.x - base.x, 2 * (one.x - base.x), rtol=0, atol=1e-9 * scale)
+    with pytest.raises(ValueError, match=r"disturbance must have shape \(n_trials, N-1, n\)"):
+        simulate(pol, T, np.random.default_rng(5), disturbance=np.zeros((T, N, n)))
+
+
 def test_delay_augmentation_delays_the_reading_by_d_steps():
     plant = tj_point_masses(1, tau=(0.04,), motor_noise="independent")
     d = 3

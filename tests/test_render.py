@@ -1,15 +1,15 @@
-"""Headless rendering of trials to MP4/GIF (mjofc.tasks.outputs.render)."""
+"""Headless rendering of trials to MP4/GIF (mjofc.tasks.outputs.render, .overlays, .clip)."""
 
 import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco's rendering is first used
+import subprocess
+import sys
 
 import mujoco
 import numpy as np
 import pytest
 
 from mjofc import models
-from mjofc.tasks.outputs import render
+from mjofc.tasks.outputs import clip, overlays, render
 
 SIZE = (160, 160)
 N = 10
@@ -41,24 +41,37 @@ def _green(frames):
     return (f[..., 1] > 120) & (f[..., 0] < 100) & (f[..., 2] < 100)
 
 
-def test_select_gl_backend_returns_a_backend():
-    name = render.select_gl_backend()
-    assert isinstance(name, str) and name
-    assert os.environ["MUJOCO_GL"] == name
+def _python(code: str, **env) -> subprocess.CompletedProcess:
+    """``code`` in a fresh Python without a display, MUJOCO_GL unset unless given in ``env``."""
+    base = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY")}
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env={**base, **env},
+                          timeout=120)
 
 
-def test_select_gl_backend_probes_when_unset(monkeypatch):
-    monkeypatch.delenv("MUJOCO_GL")
-    monkeypatch.setattr(render, "_selected", None)
-    try:
-        name = render.select_gl_backend()
-        assert name in ("egl", "osmesa")
-        assert os.environ["MUJOCO_GL"] == name
-        assert render._probe_cache[name][0]
-    finally:
-        monkeypatch.undo()
-        render._selected = None
-        render.select_gl_backend()
+def test_importing_mjofc_selects_egl_unless_the_user_chose_a_backend():
+    code = "import os, mjofc, mujoco; print(os.environ['MUJOCO_GL'])"
+    assert _python(code).stdout.strip() == "egl"
+    assert _python(code, MUJOCO_GL="osmesa").stdout.strip() == "osmesa"
+
+
+def test_renders_headless_with_mujoco_gl_unset():
+    """The CLI's and the suite's import path: mjofc first, then mujoco; no display, no GLFW."""
+    out = _python("from mjofc.tasks.outputs import render; render.check_rendering(); print('rendered')")
+    assert out.returncode == 0 and out.stdout.strip() == "rendered", out.stderr
+    assert "GLFW" not in out.stderr
+
+
+def test_a_backend_that_cannot_render_is_a_clear_error(arm, qpos, tmp_path, monkeypatch):
+    def broken(*args, **kwargs):
+        raise mujoco.FatalError("an OpenGL platform library has not been loaded into this process")
+
+    monkeypatch.setattr(mujoco, "Renderer", broken)
+    message = r"cannot render with MUJOCO_GL=\w+: FatalError: an OpenGL platform .*; install an OpenGL backend"
+    with pytest.raises(render.RenderingError, match=message):
+        render.check_rendering()
+    with pytest.raises(render.RenderingError, match=message):
+        render.render_trials(arm, qpos, tmp_path / "clip.mp4", size=SIZE)
+    assert not any(tmp_path.iterdir())  # no file, not even a partial one
 
 
 def test_mp4_and_gif(arm, qpos, tmp_path):
@@ -112,7 +125,7 @@ def test_markers_are_black_spheres_drawn_over_the_bodies(arm, qpos, tmp_path):
     t = np.arange(N) * DT
     _, plain = render.render_trials(arm, qpos[:1], tmp_path / "p.gif", t=t, size=SIZE, trail=False,
                                     return_frames=True)
-    hand = render._site_paths(arm, mujoco.MjData(arm), qpos[0], [mujoco.mj_name2id(arm, mujoco.mjtObj.mjOBJ_SITE, "hand")])
+    hand = overlays.site_paths(arm, mujoco.MjData(arm), qpos[0], [mujoco.mj_name2id(arm, mujoco.mjtObj.mjOBJ_SITE, "hand")])
     _, marked = render.render_trials(arm, qpos[:1], tmp_path / "m.gif", t=t, size=SIZE, trail=False,
                                      markers=hand[:, 0], return_frames=True)
     dark = lambda f: (f.max(axis=-1) < 40).sum()  # noqa: E731  (near-black pixels)
@@ -120,24 +133,24 @@ def test_markers_are_black_spheres_drawn_over_the_bodies(arm, qpos, tmp_path):
 
 
 def test_default_fps_subsamples_to_50(arm):
-    steps, fps = render._frame_plan(arm, 1000, np.arange(1000) * 0.001, None)
+    steps, fps = clip.frame_plan(arm, 1000, np.arange(1000) * 0.001, None)
     assert fps == pytest.approx(50.0) and np.array_equal(steps, np.arange(0, 1000, 20))
-    steps, fps = render._frame_plan(arm, 10, None, None)  # model timestep 0.01 s
+    steps, fps = clip.frame_plan(arm, 10, None, None)  # model timestep 0.01 s
     assert fps == pytest.approx(50.0) and len(steps) == 5
-    steps, fps = render._frame_plan(arm, 100, None, 25)
+    steps, fps = clip.frame_plan(arm, 100, None, 25)
     assert fps == 25 and len(steps) == 25
 
 
 def test_slowdown_stretches_the_clip(arm):
     # 1-ms steps at 4x slow motion: 250 steps per video second, every 5th step at 50 fps
-    steps, fps = render._frame_plan(arm, 1000, np.arange(1000) * 0.001, None, 4.0)
+    steps, fps = clip.frame_plan(arm, 1000, np.arange(1000) * 0.001, None, 4.0)
     assert fps == pytest.approx(50) and np.array_equal(steps, np.arange(0, 1000, 5))
     assert len(steps) / fps == pytest.approx(4 * 1.0)  # 1 s simulated -> 4 s of video
-    steps, fps = render._frame_plan(arm, 60, None, None, 4.0)  # 10-ms steps: 25 fps, every step
+    steps, fps = clip.frame_plan(arm, 60, None, None, 4.0)  # 10-ms steps: 25 fps, every step
     assert fps == pytest.approx(25) and len(steps) == 60
     for bad in (0, -1, float("nan"), "4"):
         with pytest.raises(ValueError, match="slowdown must be a finite number > 0"):
-            render._frame_plan(arm, 60, None, None, bad)
+            clip.frame_plan(arm, 60, None, None, bad)
 
 
 def test_size_is_width_height_and_buffer_grows(arm, qpos, tmp_path):
@@ -150,7 +163,7 @@ def test_size_is_width_height_and_buffer_grows(arm, qpos, tmp_path):
 
 def test_pole_uses_side_camera(tmp_path):
     pole = models.load("telescopic_pole", M=3)
-    assert render.default_camera(pole) == "side"
+    assert overlays.default_camera(pole) == "side"
     q = np.array(pole.key("start").qpos)
     qs = np.stack([q, q + 0.05])
     out, frames = render.render_trials(pole, qs, tmp_path / "pole.mp4", size=(96, 96), fps=100,

@@ -1,22 +1,59 @@
 """dm-control environments: dm_env conformance for every registered task, the registry, and the
 environment-versus-batched-closed-loop identity."""
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from absl.testing import absltest
+from dm_control.utils import containers
 from dm_env import test_utils
 
 import mjofc.tasks as tasks
+from mjofc.tasks.envs import registry
+from mjofc.tasks.envs.environment import LQGAgent, run_episode
+from mjofc.tasks.envs.suite import SUITE
 from mjofc.tasks.sim.closed_loop import run_closed_loop
-from mjofc.tasks.envs.suite import LQGAgent, run_episode
 
 ALL = tasks.names()
 
 
-def test_registry_lists_the_issue_tasks():
-    assert {"point_mass_reach", "single_joint_reach", "arm_reach", "bimanual_reach",
-            "telescopic_targets", "target_jump_reach"} <= set(ALL)
-    assert "bimanual_reach" in tasks.names("diedrichsen2007")
+def test_registry_lists_the_tasks():
+    assert isinstance(SUITE, containers.TaggedTasks) and sorted(SUITE) == ALL
+    assert set(ALL) == {"point_mass_reach", "single_joint_reach", "arm_reach", "bimanual_reach",
+                        "telescopic_targets", "target_jump_reach"}
+    assert tasks.names("diedrichsen2007") == ["bimanual_reach"]
+    assert tasks.names("li2018") == ["single_joint_reach", "target_jump_reach"]
+    entry = registry.get("arm_reach")
+    assert entry.tags == ("reach",) and entry.title.startswith("Two-link arm")
+    assert entry.options["field_gain"] == 0.0 and entry.options["seed"] is None
+
+
+def test_listing_the_tasks_loads_no_engine():
+    """names, titles and options come from the declarations: no MuJoCo, dm_control engine or scipy."""
+    code = ("import sys; from mjofc.tasks.envs import registry; "
+            "[registry.get(n).options for n in registry.names()]; "
+            "print([m for m in ('mujoco', 'dm_control.mujoco', 'dm_control.suite', 'scipy') if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "[]", out.stdout + out.stderr
+
+
+def test_environments_import_headless_without_a_glfw_error():
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY")}
+    code = "import os, mjofc.tasks.envs.environment; print(os.environ['MUJOCO_GL'])"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "GLFWError" not in out.stderr and out.stdout.strip() == "egl"
+
+
+def test_the_seed_is_the_tasks_random():
+    """``seed`` seeds dm_control's ``task.random`` (a RandomState) as well as the episode's noise."""
+    a, b = tasks.load("point_mass_reach", seed=3).task, tasks.load("point_mass_reach", seed=3).task
+    assert a.random.randint(2**31) == b.random.randint(2**31) == np.random.RandomState(3).randint(2**31)
+    with pytest.raises(ValueError, match="seed must be None or an integer"):
+        tasks.load("point_mass_reach", seed=-1)
 
 
 def test_unknown_task_and_option_say_what_exists():

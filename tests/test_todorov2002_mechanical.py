@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from mjofc.tasks.reproductions.todorov2002 import final_point_task, run_final_point
+from mjofc.tasks.reproductions.todorov2002.fig1_sims12 import final_point_task, run_final_point
 
 from reproduction_run import run_checked
 

@@ -9,8 +9,10 @@ import pytest
 
 from mjofc.controllers.linear_sim import moments, simulate
 from mjofc.controllers.lqg import backward_pass, mean_path
+from mjofc.tasks.analysis.stats import circular_mean_sd
 from mjofc.tasks.sim.closed_loop import run_closed_loop
-from mjofc.tasks.reproductions import todorov2002_pole as tp
+from mjofc.tasks.reproductions.todorov2002 import pole_indices, pole_learning, pole_synergies, pole_tracking
+from mjofc.tasks.reproductions.todorov2002.pole import level_rows, pole, target_steps
 
 from reproduction_run import run_checked
 
@@ -25,7 +27,7 @@ def report(res):
 
 @pytest.fixture(scope="module")
 def pole3():
-    return tp.pole(3)
+    return pole(3)
 
 
 # --- synergy count ------------------------------------------------------------------------
@@ -41,28 +43,28 @@ def test_rank_of_constructed_gains_uses_one_tolerance_for_the_whole_movement():
         U, _ = np.linalg.qr(rng.standard_normal((m, m)))
         V, _ = np.linalg.qr(rng.standard_normal((n, n)))
         L[t] = U[:, :3] @ np.diag(s) @ V[:, :3].T
-    assert tp.synergy_rank(L).tolist() == [3, 2, 1, 0, 3]
-    assert tp.synergy_rank(L, rtol=1e-10).tolist() == [3, 3, 1, 0, 3]
-    assert tp.synergy_rank(np.zeros((2, m, n))).tolist() == [0, 0]
-    W = tp.synergies(L, tp.synergy_rank(L))
+    assert pole_synergies.synergy_rank(L).tolist() == [3, 2, 1, 0, 3]
+    assert pole_synergies.synergy_rank(L, rtol=1e-10).tolist() == [3, 3, 1, 0, 3]
+    assert pole_synergies.synergy_rank(np.zeros((2, m, n))).tolist() == [0, 0]
+    W = pole_synergies.synergies(L, pole_synergies.synergy_rank(L))
     assert W.shape == (5, m, 3) and np.allclose(np.linalg.norm(W[0], axis=0), 1) and not W[2, :, 1:].any()
 
 
 def test_rank_drops_are_checked_against_the_targets():
     steps = [25, 50, 75, 100]
     r = np.repeat([4, 3, 2, 1, 0], [24, 25, 25, 25, 1])
-    ok, drops = tp.drops_follow_targets(r, steps)
+    ok, drops = pole_synergies.drops_follow_targets(r, steps)
     assert ok and drops == [24, 49, 74, 99]
-    assert not tp.drops_follow_targets(np.repeat([4, 2, 1, 0], [24, 50, 25, 1]), steps)[0]   # a drop by 2
-    assert not tp.drops_follow_targets(np.repeat([4, 3, 2, 1, 0], [10, 39, 25, 25, 1]), steps)[0]  # too early
+    assert not pole_synergies.drops_follow_targets(np.repeat([4, 2, 1, 0], [24, 50, 25, 1]), steps)[0]   # a drop by 2
+    assert not pole_synergies.drops_follow_targets(np.repeat([4, 3, 2, 1, 0], [10, 39, 25, 25, 1]), steps)[0]  # too early
 
 
 def test_pole_rank_bound_is_the_number_of_targets_ahead(pole3):
     """Structural check on the real gains: Sx has rank ≤ targets ahead, and u[t] reaches a
     position at t + 2, so rank L[t] = #{targets at steps ≥ t + 2} (M = 3 has only 2 control
     dimensions that matter before the last target: the rank is capped at 2)."""
-    rank = tp.synergy_rank(pole3.policy.L)
-    ahead = np.array([sum(s >= t + 2 for s in tp.target_steps()) for t in range(len(rank))])
+    rank = pole_synergies.synergy_rank(pole3.policy.L)
+    ahead = np.array([sum(s >= t + 2 for s in target_steps()) for t in range(len(rank))])
     assert np.array_equal(rank, np.minimum(ahead, 2))
 
 
@@ -71,7 +73,7 @@ def test_pole_rank_bound_is_the_number_of_targets_ahead(pole3):
 def test_mujoco_pole_follows_the_linear_mean_exactly_without_noise(M):
     """The noise-optimal policy on a noise-free plant follows the policy's mean path: on MuJoCo
     to 1e-6 (the finite-difference linearization is exact to ~1e-10 per step)."""
-    reach, quiet = tp.pole(M), tp.pole(M, sigma=0.0)
+    reach, quiet = pole(M), pole(M, sigma=0.0)
     res = run_closed_loop(quiet.lqg, quiet.model, reach.policy, 2, np.random.default_rng(0))
     assert np.abs(res.x - reach.policy.x_mean[None]).max() < 1e-6
 
@@ -83,7 +85,7 @@ def test_mujoco_pole_statistics_match_the_exact_moments(pole3):
     n = 2000
     pol, lqg = pole3.policy, pole3.lqg
     res = run_closed_loop(lqg, pole3.model, pol, n, np.random.default_rng(1))
-    E = tp.level_rows(lqg, 3)
+    E = level_rows(lqg, 3)
     rows = np.vstack([E["Jnt"], E["Trj"]])
     mo = moments(pol)
     times = np.arange(10, 101, 10)
@@ -111,25 +113,25 @@ def test_sim7_claims(tmp_path, plant):
 
 # --- Sim 8 pieces ---------------------------------------------------------------------------
 def test_mean_target_jacobian_matches_finite_differences_and_matching_converges():
-    reach = tp.pole(2)
+    reach = pole(2)
     p, lqg = reach.policy, reach.lqg
     prob, c, N = p.problem, lqg.blocks["const"].start, p.N
-    E = tp.level_rows(lqg, 2)["Jnt"]
+    E = level_rows(lqg, 2)["Jnt"]
     times = list(range(1, N))
     w = 1 / (len(times) + 2)
     desired = p.x_mean[times] @ E.T
-    pol = tp.literal_tracking(prob, E, times, desired, c, w)
-    L, J = tp.mean_target_jacobian(pol.problem, pol.K, E, times, c, w)
+    pol = pole_indices.literal_tracking(prob, E, times, desired, c, w)
+    L, J = pole_indices.mean_target_jacobian(pol.problem, pol.K, E, times, c, w)
     assert np.allclose(L, pol.L, atol=1e-9 * np.abs(pol.L).max())
     for j in (0, 57, 120, 199):   # the mean is affine in the targets for fixed K: FD is exact
         tau = desired.ravel().copy()
         tau[j] += 1e-3
-        pr = dataclasses.replace(pol.problem, Q=tp.tracking_Q(prob.n, N, E, times, tau.reshape(desired.shape), c, w))
+        pr = dataclasses.replace(pol.problem, Q=pole_indices.tracking_Q(prob.n, N, E, times, tau.reshape(desired.shape), c, w))
         Lp, _ = backward_pass(pr, pol.K)
         fd = (mean_path(pr, Lp)[times] @ E.T - pol.x_mean[times] @ E.T).ravel() / 1e-3
         assert np.abs(fd - J[:, j]).max() < 1e-9
     assert not J[:2].any()  # the joints one step after the start cannot be moved
-    matched, targets, err, solves = tp.matched_tracking(prob, E, times, desired, c, w)
+    matched, targets, err, solves = pole_indices.matched_tracking(prob, E, times, desired, c, w)
     assert err < 1e-9 and solves <= 6
     assert np.abs(matched.x_mean[times] @ E.T - desired).max() < 1e-9
     # the literal tracker sags: its mean misses its own targets by more than a centimetre
@@ -147,7 +149,7 @@ def test_sim8_claims(tmp_path):
     exact, mc = np.array(m["variability_by_index"]), np.array(m["variability_by_index_mc"])
     assert np.allclose(mc, exact, rtol=0.10)
     assert max(m["mean_deviation_own_level_matched"].values()) < 1e-6
-    assert m["M_values"] == list(tp.SWEEP_M_QUICK)
+    assert m["M_values"] == list(pole_indices.SWEEP_M_QUICK)
     assert m["observed_ee_var_vs_M"][0] == pytest.approx(m["reshuffled_ee_var_vs_M"][0])  # M = 1: one joint
     # with matched means the tracking controller is almost as good (exact costs: 0.968–0.972 over
     # M = 1…20): most of the literal ratio's fall is the tracker's mean mismatch
@@ -161,19 +163,29 @@ def test_relative_phase_of_shifted_sinusoids(shift_deg):
     t = np.arange(501) * dt
     ee = -np.cos(2 * np.pi * f * t)[None]
     x1 = -np.cos(2 * np.pi * f * t - np.deg2rad(shift_deg))[None]
-    ph = tp.relative_phase(x1, ee, f, dt)
+    ph = pole_tracking.relative_phase(x1, ee, f, dt)
     assert len(ph) == 9  # minima at 0.5, 1.0, …, 4.5 s: inside [T, 5 s − T], the first and last cycle cut
-    mean, sd = tp.circular_stats(ph)
+    mean, sd = circular_mean_sd(ph)
     # minima on a 10-ms grid: the phase is quantized to 360°·f·dt = 7.2°
     assert abs((mean - shift_deg + 180) % 360 - 180) <= 3.6 + 1e-9 and sd < 1.0
 
 
-def test_kicked_simulation_reproduces_simulate_without_a_kick():
-    pol, reach = tp.sinusoid_policy(2.0)
-    zero = np.zeros((20, pol.N - 1, pol.problem.m))
-    x = tp.simulate_kicked(pol, 20, np.random.default_rng(3), zero)
-    assert np.array_equal(x, simulate(pol, 20, np.random.default_rng(3)).x)
-    assert tp.force_kick_on_ctrl(reach.lqg) == pytest.approx(1 / (1 - np.exp(-0.01 / 0.04)))
+def test_kick_is_a_disturbance_of_the_linear_simulator():
+    """Sim 9's kick B·Δu at control step s, through ``simulate(disturbance=...)``: the states up
+    to s are those of the unkicked run on the same draws, x[s+1] moves by exactly B·Δu, and
+    the estimate x̂[s+1] does not (the estimator does not know of the kick)."""
+    pol, reach = pole_tracking.sinusoid_policy(2.0)
+    s, T = 250, 20
+    kicks = np.random.default_rng(4).standard_normal((T, pol.problem.m)) * 100.0
+    w = pole_tracking.kick_disturbance(pol, s, kicks)
+    assert w.shape == (T, pol.N - 1, pol.problem.n) and not np.delete(w, s, axis=1).any()
+    base = simulate(pol, T, np.random.default_rng(3))
+    kicked = simulate(pol, T, np.random.default_rng(3), disturbance=w)
+    assert np.array_equal(kicked.x[:, :s + 1], base.x[:, :s + 1])
+    assert np.array_equal(kicked.xhat[:, :s + 2], base.xhat[:, :s + 2])
+    jump = kicked.x[:, s + 1] - base.x[:, s + 1]
+    assert np.allclose(jump, kicks @ pol.problem.B.T, rtol=0, atol=1e-9 * np.abs(kicked.x).max())
+    assert pole_tracking.force_kick_on_ctrl(reach.lqg) == pytest.approx(1 / (1 - np.exp(-0.01 / 0.04)))
 
 
 def test_sim9_claims(tmp_path):
@@ -183,7 +195,7 @@ def test_sim9_claims(tmp_path):
     res = run("todorov2002-sim9", tmp_path, 60)
     m = res.metrics
     assert all(c.held for c in res.claims), report(res)
-    assert m["freqs_hz"] == list(tp.FREQS_QUICK)
+    assert m["freqs_hz"] == list(pole_tracking.FREQS_QUICK)
     assert 2.75 <= m["transition_hz"][0] < m["transition_hz"][1] <= 3.5
     # The mechanism (exact mean path, no sampling noise): X1's mean oscillation shrinks to its
     # smallest amplitude and its mean phase swings through 90° inside the transition — the
@@ -204,23 +216,23 @@ def test_sim9_claims(tmp_path):
 # --- Sim 10 ---------------------------------------------------------------------------------
 def test_posture_evaluator_matches_exact_moments():
     """The fast evaluator against the library's exact moments of the same stationary law."""
-    d = tp.posture_design()
-    ev = tp.PostureEvaluator(d, 4000, np.random.default_rng(0))
+    d = pole_learning.posture_design()
+    ev = pole_learning.PostureEvaluator(d, 4000, np.random.default_rng(0))
     from mjofc.controllers.lqg import LinearPolicy, make_problem
     prob = d["problem"]
-    Nl = tp.POSTURE_STEPS + 1     # controls k = 0..199 and states k = 0..200; cost on k = 100..199
+    Nl = pole_learning.POSTURE_STEPS + 1     # controls k = 0..199 and states k = 0..200; cost on k = 100..199
     Q = np.zeros((Nl, prob.n, prob.n))
-    Q[tp.POSTURE_SKIP:tp.POSTURE_STEPS] = prob.Q[0]
+    Q[pole_learning.POSTURE_SKIP:pole_learning.POSTURE_STEPS] = prob.Q[0]
     sub = make_problem(prob.A, prob.B, prob.H, Q, prob.R, prob.x1, prob.S1, C=prob.C, sensor_cov=prob.sensor_cov)
     law = LinearPolicy(L=np.repeat(d["L_opt"][None], Nl - 1, 0), K=np.repeat(d["K_opt"][None], Nl - 1, 0),
                        problem=sub)
     mo = moments(law)
-    exact = mo.expected_cost - sum(np.trace(prob.R @ mo.u_second[k]) for k in range(tp.POSTURE_SKIP))
+    exact = mo.expected_cost - sum(np.trace(prob.R @ mo.u_second[k]) for k in range(pole_learning.POSTURE_SKIP))
     cost, obs, resh = ev(d["L_opt"])
     e = d["E_err"]
-    obs_exact = np.mean([e @ mo.x_cov[k] @ e for k in range(tp.POSTURE_SKIP, tp.POSTURE_STEPS)])
+    obs_exact = np.mean([e @ mo.x_cov[k] @ e for k in range(pole_learning.POSTURE_SKIP, pole_learning.POSTURE_STEPS)])
     J = d["E_jnt"]
-    resh_exact = np.mean([np.trace(J @ mo.x_cov[k] @ J.T) for k in range(tp.POSTURE_SKIP, tp.POSTURE_STEPS)])
+    resh_exact = np.mean([np.trace(J @ mo.x_cov[k] @ J.T) for k in range(pole_learning.POSTURE_SKIP, pole_learning.POSTURE_STEPS)])
     # 4,000 trials: a variance has a relative s.e. of √(2/4000) = 2.2 % per step; 8 % is > 3 s.e.
     assert obs == pytest.approx(obs_exact, rel=0.08) and resh == pytest.approx(resh_exact, rel=0.08)
     # the cost is mostly the (nearly deterministic) effort of holding the masses up: s.e. < 0.2 %
@@ -235,6 +247,6 @@ def test_sim10_claims(tmp_path):
     res = run("todorov2002-sim10", tmp_path, 100)
     m = res.metrics
     assert all(c.held for c in res.claims), report(res)
-    assert m["evaluations"] == tp.EVALUATIONS_QUICK and m["runs"] == tp.RUNS_QUICK
+    assert m["evaluations"] == pole_learning.EVALUATIONS_QUICK and m["runs"] == pole_learning.RUNS_QUICK
     assert m["cost_optimal"] < m["cost_final"] < m["cost_initial"]
     assert len(m["cost_curve"]) == len(m["curve_evaluations"]) == len(m["observed_ee_var_curve"])

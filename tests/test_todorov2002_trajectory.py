@@ -10,8 +10,10 @@ is a finding, reported in the reproduction's claims as held=False, not a defect 
 import numpy as np
 import pytest
 
+from mjofc.controllers.linear_sim import simulate
 from mjofc.tasks.analysis.trajectory import PathVariance, modulation_index, path_variance, resample_along_path
-from mjofc.tasks.reproductions import todorov2002_trajectory as tj
+from mjofc.tasks.reproductions.todorov2002 import throwing, via_points
+from mjofc.tasks.reproductions.todorov2002.trajectory import solve
 
 from reproduction_run import run_checked
 
@@ -72,9 +74,9 @@ def test_modulation_index_is_range_over_mean_in_the_middle_60_percent():
 def test_passage_time_search_finds_the_brute_force_optimum():
     """One via point in a 300-ms movement: the compass search returns the best of all times."""
     N, start, targets = 30, (0.0, 0.0), np.array([[0.05, 0.05], [0.10, 0.0]])
-    costs = {k: tj._via_cost((start, targets, (k, N - 1), N)) for k in range(1, N - 1)}
+    costs = {k: via_points._via_cost((start, targets, (k, N - 1), N)) for k in range(1, N - 1)}
     best = min(costs, key=costs.get)
-    steps, cost, n_eval = tj.optimize_passage_times(start, targets, N, (5,), processes=1)
+    steps, cost, n_eval = via_points.optimize_passage_times(start, targets, N, (5,), processes=1)
     assert steps == (best,) and cost == pytest.approx(costs[best], rel=1e-9)
     assert n_eval < N - 2  # fewer evaluations than the brute force
 
@@ -87,11 +89,11 @@ def test_sim3_via_points(tmp_path):
     # segments, which start from and end at rest, take longer than the middle ones, as in the
     # paper (460, 290, 300, 470 ms for the four segments).
     assert max(abs(d) for d in m["passage_time_diff_ms"]) <= 40
-    seg = np.diff([0] + m["passage_times_ms"] + [tj.SIM3_DURATION_MS])
+    seg = np.diff([0] + m["passage_times_ms"] + [via_points.SIM3_DURATION_MS])
     assert min(seg[0], seg[3]) > max(seg[1], seg[2])
     assert m["expected_cost_at_paper_times_rel"] > 0  # the optimum beats the paper's times
     assert max(m["via_point_miss_cm_A"]) < 0.5        # the mean path passes the targets
-    assert len(m["passage_times_B_ms"]) == 20 and m["passage_times_B_ms"][-1] == tj.SIM3_DURATION_MS
+    assert len(m["passage_times_B_ms"]) == 20 and m["passage_times_B_ms"][-1] == via_points.SIM3_DURATION_MS
     # 400 trials: the relative s.e. of one along-path variance is about sqrt(2/400) = 7 %, and
     # A and B share their noise draws (common random numbers), so their ratios vary less: over
     # 8 seeds of 300 trials the ratios below ranged 0.20–0.24 (at/between in A), 0.35–0.48
@@ -137,7 +139,7 @@ def test_sim5_6_throwing(tmp_path):
     assert abs(m["release_end_corr_tracking"]) < 0.2       # -0.08 (paper ≈ 0)
     assert m["ball_error_optimal"] < 0.5 * m["ball_error_tracking"]  # 3.8 vs 28.9 cm rms
     assert m["ball_sd_optimal"] < m["ball_sd_tracking"]              # not only the bias (3.7 vs 9.7)
-    assert m["backswing_min_x_optimal"] < 0.6 and m["reversal_time_ms_optimal"] < tj.RELEASE_MS
+    assert m["backswing_min_x_optimal"] < 0.6 and m["reversal_time_ms_optimal"] < throwing.RELEASE_MS
     assert m["end_speed_optimal"] < 0.5                    # 0.21 m/s: the hand (nearly) stops
     # Not held: Fig. 4b's tracking variance falls to about zero at the end; here it falls to
     # half its release value but stays at 16 % of its peak in the window (peak at 630 ms), above
@@ -162,11 +164,11 @@ def test_sim5_6_throwing(tmp_path):
 
 def test_exact_end_correlation_matches_monte_carlo_in_time():
     """end_cross_cov against the sample correlation at every 10th time point (tracking)."""
-    problem, plant, ball = tj.throw_task()
-    opt = tj.solve(problem)
-    track = tj.solve(tj.tracking_task(opt.x_mean[:, plant.index["pos"]], plant)[0])
-    st = tj.throw_stats(track, plant, ball)
-    x = tj.simulate(track, 1500, np.random.default_rng(5)).x[:, :, plant.index["pos"]]
+    problem, plant, ball = throwing.throw_task()
+    opt = solve(problem)
+    track = solve(throwing.tracking_task(opt.x_mean[:, plant.index["pos"]], plant)[0])
+    st = throwing.throw_stats(track, plant, ball)
+    x = simulate(track, 1500, np.random.default_rng(5)).x[:, :, plant.index["pos"]]
     for t in range(0, track.N, 10):
         r = np.mean([np.corrcoef(x[:, t, i], x[:, -1, i])[0, 1] for i in range(2)])
         # 1,500 trials: s.e. of r below 0.026 per axis; 0.1 is about 5 s.e. of the mean of two

@@ -1,2 +1,2 @@
-"""dm-control task environments: the registry (:mod:`.registry`) and the task factories
-declared suite-style over the experiment builders (:mod:`.suite`)."""
+"""dm-control task environments: the tasks declared suite-style (:mod:`.suite`), the registry
+over them (:mod:`.registry`) and the environment they build (:mod:`.environment`)."""

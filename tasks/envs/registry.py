@@ -1,55 +1,50 @@
-"""The task registry: ``@register(name, tags=...)`` adds an environment factory; :func:`load`
-builds one, :func:`names` lists them (dm_control's ``suite`` pattern, no hand-kept lists)."""
+"""The task registry over :data:`mjofc.tasks.envs.suite.SUITE` (a dm_control ``TaggedTasks``):
+:func:`names` lists the tasks (by tag), :func:`get` describes one, :func:`load` builds its
+environment with its options checked. Listing imports neither MuJoCo nor dm_control's engine."""
 
 from __future__ import annotations
 
-import importlib
+import inspect
 from dataclasses import dataclass
 from typing import Callable
 
-__all__ = ["register", "names", "get", "load", "TaskEntry"]
+from .suite import SUITE
+
+__all__ = ["names", "get", "load", "TaskEntry"]
 
 
 @dataclass(frozen=True)
 class TaskEntry:
+    """A registered task: its factory, tags and title (the first line of the factory's doc)."""
+
     name: str
     factory: Callable
     tags: tuple
     title: str
 
-
-_TASKS: dict[str, TaskEntry] = {}
-
-
-def register(name: str, *, tags=(), title: str = ""):
-    def deco(factory):
-        if name in _TASKS:
-            raise ValueError(f"task {name!r} registered twice")
-        _TASKS[name] = TaskEntry(name, factory, tuple(tags), title or (factory.__doc__ or "").strip().splitlines()[0])
-        return factory
-    return deco
-
-
-def _load_all():
-    importlib.import_module(f"{__package__}.suite")
+    @property
+    def options(self) -> dict:
+        """The factory's options and their defaults, in order."""
+        return {k: p.default for k, p in inspect.signature(self.factory).parameters.items()
+                if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
 
 
 def names(tag: str | None = None) -> list[str]:
-    _load_all()
-    return sorted(n for n, e in _TASKS.items() if tag is None or tag in e.tags)
+    """The tasks' names, sorted; with ``tag``, those tagged so."""
+    return sorted(SUITE if tag is None else SUITE.tagged(tag))
 
 
 def get(name: str) -> TaskEntry:
-    _load_all()
-    if name not in _TASKS:
-        raise ValueError(f"unknown task {name!r}; known: {', '.join(sorted(_TASKS))}")
-    return _TASKS[name]
+    if name not in SUITE:
+        raise ValueError(f"unknown task {name!r}; known: {', '.join(names())}")
+    factory = SUITE[name]
+    tags = tuple(t for t in SUITE.tags() if name in SUITE.tagged(t))
+    doc = (factory.__doc__ or "").strip()
+    return TaskEntry(name, factory, tags, doc.splitlines()[0] if doc else "")
 
 
 def load(name: str, **options):
     """The dm-control environment of task ``name`` built with ``options`` (see each task's doc)."""
-    import inspect
-
     entry = get(name)
     accepted = inspect.signature(entry.factory).parameters
     open_ended = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in accepted.values())

@@ -1,15 +1,17 @@
-"""Diedrichsen 2007's bimanual experiment on the MJCF pair (issue 6 §3): builder, field runs,
-correction measures, and a run that writes a video and a rerun recording.
+"""Diedrichsen 2007's bimanual experiment on the MJCF pair: the builder, the gains, the field
+and the arm's stiffness, and the closed loop on the pair (the field runs, the correction measures
+and the noisy trials: :mod:`.bimanual_runs`).
 
-The supplement's model (Suppl. S1–S10, :mod:`mjofc.models.diedrichsen`) is a linear Euclidean
-hand. Here the same experiment runs on ``bimanual_pair`` (two planar two-link arms, no coupling
-between them), linearized with ``mjd_transitionFD`` at the keyframe ``"start"`` into the same
-structure, then twice more along the policy's mean path (``build(relinearize=2)``, iterative LQG:
-the dynamics A[t] and the hand positions and velocities of the cost linearized at each step of
-the previous policy's mean path; the model's noise-free mean joint path then matches the MuJoCo
-pair's to ~1e-7 rad, the two-cursor hands end 0.4 mm from their targets and the one-cursor
-cursor 0.5 mm, against 5.9 and 10.9 mm with the start-posture model), and simulated in closed
-loop on the nonlinear plant:
+The supplement's model (Suppl. S1–S10, :mod:`mjofc.models.diedrichsen` and
+:mod:`mjofc.tasks.experiments.diedrichsen`) is a linear Euclidean hand. Here the same
+experiment runs on ``bimanual_pair`` (two planar two-link arms, no coupling between them),
+linearized with ``mjd_transitionFD`` at the keyframe ``"start"`` into the same structure, then
+twice more along the policy's mean path (``build(relinearize=2)``, iterative LQG: the dynamics
+A[t] and the hand positions and velocities of the cost linearized at each step of the previous
+policy's mean path; the model's noise-free mean joint path then matches the MuJoCo pair's to
+~1e-7 rad, the two-cursor hands end 0.4 mm from their targets and the one-cursor cursor
+0.5 mm, against 5.9 and 10.9 mm with the start-posture model), and simulated in closed loop on
+the nonlinear plant:
 
 * **Muscle**: second order, MuJoCo's own 40-ms ``filterexact`` actuator filter plus one
   :class:`~mjofc.models.sensors.MuscleStage` of 40 ms (τ1 = τ2 = 40 ms, S2). The neural command
@@ -21,9 +23,10 @@ loop on the nonlinear plant:
   form). Joint signals, not hand position/velocity, because they are exactly linear in
   MuJoCo's state: the estimator's observation model then has no linearization error, and the
   only model errors are the hand map (linear at the start posture), the dynamics between the
-  linearized path and the actual one, and the field and spring the controller does not know. The paper's noise s.d. (0.02 m, 0.2 m/s, 1 N) are
-  carried to each joint through its lever arm |J_j| (the hand's displacement per radian of
-  that joint at the start posture): 0.02 m / |J_j|, 0.2 m/s / |J_j| and 1 N · |J_j|.
+  linearized path and the actual one, and the field and spring the controller does not know.
+  The paper's noise s.d. (0.02 m, 0.2 m/s, 1 N) are carried to each joint through its lever
+  arm |J_j| (the hand's displacement per radian of that joint at the start posture):
+  0.02 m / |J_j|, 0.2 m/s / |J_j| and 1 N · |J_j|.
   Estimator design noise, as the Euclidean reading: Ωξ = 1² I on every state except the
   constant; Ωω = diag(s.d.²); the plant itself has no motor noise.
 * **Cost** (S7–S8): exponentially rising weights w_p,t = c_p e^{-(MT - tΔt)/τcost},
@@ -57,20 +60,12 @@ loop on the nonlinear plant:
   deviations from the intended movement; the path anchor gives exactly that (the base run
   is the planned path). Lateral only, not joint stiffness: a joint spring would also pull
   the hand back along the reach (≈ 13 N at the target for an isotropic 129.9 N/m), as the
-  Euclidean module's ``stiffness_axes="x"`` explains.
+  Euclidean plant's ``stiffness_axes="x"`` explains
+  (:func:`mjofc.models.diedrichsen.perturbed_plant`).
 
-Corrections (:func:`correction_measures`) are those of the Euclidean module
-(:func:`mjofc.models.diedrichsen.correction_measures`, called on the MuJoCo hands' true
-positions): over the movement (until the base run's forward speed of the left hand falls below
-10 % of its peak), against D0, the lateral displacement the field causes with neither feedback
-nor stiffness — here the base run's commands replayed open loop with and without the field, no
-spring — within = 1 - Σ d_P / Σ D0 and between = -Σ d_U / Σ D0 (positive reduces the task
-error). Mean traces are noise-free closed-loop runs (no sensory noise); :func:`noisy_trials`
-adds the paper's sensory noise.
-
-A stiffness or field gain that makes the closed loop diverge (a non-finite state, or a hand more
-than :data:`WORKSPACE` from its start) raises ``ValueError`` naming the parameter, before
-anything is written.
+A closed loop that diverges (a non-finite state, or a hand more than :data:`WORKSPACE` from its
+start) raises :class:`Diverged`; the field runs (:mod:`.bimanual_runs`) turn it into a
+``ValueError`` naming the parameter.
 """
 
 from __future__ import annotations
@@ -78,8 +73,6 @@ from __future__ import annotations
 import dataclasses
 import numbers
 from dataclasses import dataclass
-from pathlib import Path
-from types import SimpleNamespace
 
 import mujoco
 import numpy as np
@@ -93,12 +86,12 @@ from ...models.lqg_model import LQGModel, along_path, assemble, linearize_along,
 from ...models.sensors import MotorNoise, MuscleStage, SensorModel
 from ..sim.closed_loop import ClosedLoopResult, SimulationDiverged, run_closed_loop
 from ..sim.perturbations import Perturbation, PositionField, VelocityField, lateral_field
+from . import diedrichsen as de
 
 __all__ = [
     "CURSORS", "DIRECTIONS", "ARMS", "STIFFNESS", "FIELD_GAIN", "WORKSPACE",
     "BimanualExperiment", "build", "arm_states", "gain_norms", "offdiag_gain_ratio",
-    "ANCHORS", "PathSpring", "plant_perturbations", "FieldResponse", "field_response", "correction_measures",
-    "noisy_trials", "check_parameters", "run_and_record",
+    "check_parameters", "ANCHORS", "PathSpring", "plant_perturbations", "Diverged", "run_pair",
 ]
 
 # --- parameters (Diedrichsen 2007, Suppl.; chosen values in mjofc.models.diedrichsen) -------
@@ -157,9 +150,9 @@ def _site_jacobian(lin, model, site: str) -> np.ndarray:
     return lin.C[rows][:2, lin.blocks["qpos"]]
 
 
-def build(cursor: str = "two", *, reach: float = dm.REACH, mt: float = dm.MT, tau_cost: float = dm.COST["tau_cost"],
-          c_p: float = dm.COST["c_p"], c_v: float = dm.COST["c_v"], w_u: float = dm.COST["w_u"],
-          sensor_sd=dm.SENSOR_SD, state_noise_sd: float = dm.STATE_NOISE_SD,
+def build(cursor: str = "two", *, reach: float = de.REACH, mt: float = de.MT, tau_cost: float = de.COST["tau_cost"],
+          c_p: float = de.COST["c_p"], c_v: float = de.COST["c_v"], w_u: float = de.COST["w_u"],
+          sensor_sd=dm.SENSOR_SD, state_noise_sd: float = de.STATE_NOISE_SD,
           relinearize: int = 2) -> BimanualExperiment:
     """Linearize the pair at ``"start"``, assemble the LQG model and solve it for ``cursor``
     ("one" or "two"); see the module docstring for every choice. ``relinearize``: passes of
@@ -252,8 +245,8 @@ def build(cursor: str = "two", *, reach: float = dm.REACH, mt: float = dm.MT, ta
     exp = BimanualExperiment(cursor=cursor, model=model, lqg=lqg, policy=policy, start=start, goal=goal,
                              q_goal=q_goal, lever=lever, R=R)
     try:
-        planned = _run(exp, policy, 1, np.random.default_rng(0), (), quiet=True)
-    except _Diverged as err:
+        planned = run_pair(exp, policy, 1, np.random.default_rng(0), (), quiet=True)
+    except Diverged as err:
         raise ValueError(f"the unperturbed closed loop diverges ({err}); check the cost and noise parameters") from None
     return dataclasses.replace(exp, plan={s: planned.hand[s][0].copy() for s in planned.hand})
 
@@ -286,12 +279,12 @@ def gain_norms(exp: BimanualExperiment) -> tuple[np.ndarray, np.ndarray]:
 
 def offdiag_gain_ratio(exp: BimanualExperiment) -> float:
     """||between-arm blocks|| / ||within-arm blocks|| of L over all time steps (the Euclidean
-    module's :func:`~mjofc.models.diedrichsen.offdiag_gain_ratio` on the pair's states)."""
+    model's :func:`~mjofc.tasks.experiments.diedrichsen.offdiag_gain_ratio` on the pair's states)."""
     w, b = gain_norms(exp)
     return float(np.sqrt(np.sum(b ** 2)) / np.sqrt(np.sum(w ** 2)))
 
 
-# --- perturbations and runs ----------------------------------------------------------------
+# --- the field, the spring and the closed loop on the pair -----------------------------------
 def _check_number(name: str, value, *, positive: bool = False, nonnegative: bool = False) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not np.isfinite(value):
         raise ValueError(f"{name} must be a finite number; got {value!r}")
@@ -354,19 +347,21 @@ def plant_perturbations(exp: BimanualExperiment, field_gain: float = 0.0, stiffn
     return tuple(out)
 
 
+
 def _quiet(lqg: LQGModel) -> LQGModel:
     """``lqg`` with noise-free senses, for the body side of a mean (noise-free) run."""
     sms = tuple(dataclasses.replace(sm, noise_sd=(0.0,) * sm.p) for sm in lqg.sensor_models)
     return dataclasses.replace(lqg, sensor_models=sms)
 
 
-class _Diverged(Exception):
-    """A closed loop of this module diverged (message: where)."""
+class Diverged(Exception):
+    """A closed loop on the pair diverged (message: where)."""
 
 
-def _run(exp: BimanualExperiment, policy, n_trials: int, rng, perturbations, *, quiet: bool,
-         meta: dict | None = None, workspace: bool = True) -> ClosedLoopResult:
-    """run_closed_loop, raising :class:`_Diverged` for a non-finite state
+def run_pair(exp: BimanualExperiment, policy, n_trials: int, rng, perturbations, *, quiet: bool,
+             meta: dict | None = None, workspace: bool = True) -> ClosedLoopResult:
+    """``n_trials`` closed-loop trials of ``policy`` on the pair with ``perturbations`` (noise-free
+    senses with ``quiet``): run_closed_loop, raising :class:`Diverged` for a non-finite state
     (:class:`~mjofc.tasks.sim.closed_loop.SimulationDiverged`) and, with ``workspace``, for a hand
     more than :data:`WORKSPACE` from its start (off for the open-loop replay, which nothing
     holds in place)."""
@@ -375,206 +370,12 @@ def _run(exp: BimanualExperiment, policy, n_trials: int, rng, perturbations, *, 
         res = run_closed_loop(body, exp.model, policy, n_trials, rng, perturbations=perturbations,
                               internal=exp.lqg, hand_sites=(PERTURBED_SITE, OTHER_SITE), meta=meta)
     except SimulationDiverged as err:
-        raise _Diverged(str(err)) from None
+        raise Diverged(str(err)) from None
     for site in (PERTURBED_SITE, OTHER_SITE) if workspace else ():
         dist = np.linalg.norm(res.hand[site] - exp.start[site], axis=-1)
         bad = ~(dist <= WORKSPACE)
         if bad.any():
             trial, step = (int(v[0]) for v in np.nonzero(bad))
-            raise _Diverged(f"the {site.split('_')[0]} hand is more than {WORKSPACE:g} m from its start in "
-                            f"trial {trial} at step {step} (t = {step * exp.dt:.3f} s)")
+            raise Diverged(f"the {site.split('_')[0]} hand is more than {WORKSPACE:g} m from its start in "
+                           f"trial {trial} at step {step} (t = {step * exp.dt:.3f} s)")
     return res
-
-
-def _perturbed(exp: BimanualExperiment, policy, n_trials: int, rng, field_gain: float, stiffness: float, *,
-               anchor: str, quiet: bool, meta: dict | None = None, trials=None,
-               workspace: bool = True) -> ClosedLoopResult:
-    """:func:`_run` with the field and the spring; on divergence a ``ValueError`` that names
-    the parameter responsible: the field gain when the field diverges without the spring too,
-    else the stiffness."""
-    try:
-        return _run(exp, policy, n_trials, rng, plant_perturbations(exp, field_gain, stiffness, anchor=anchor,
-                                                                    trials=trials),
-                    quiet=quiet, meta=meta, workspace=workspace)
-    except _Diverged as err:
-        where = str(err)
-    culprit = "stiffness"
-    if field_gain != 0:
-        try:
-            _run(exp, exp.policy, 1, np.random.default_rng(0), plant_perturbations(exp, field_gain, 0.0), quiet=True)
-        except _Diverged:
-            culprit = "field_gain"
-    if culprit == "field_gain":
-        raise ValueError(f"field_gain = {field_gain:g} N·s/m makes the closed loop diverge (it diverges without "
-                         f"the spring too; stiffness {stiffness:g} N/m): {where}; use a smaller field gain") from None
-    raise ValueError(f"stiffness = {stiffness:g} N/m makes the closed loop diverge (field gain {field_gain:g} "
-                     f"N·s/m): {where}; use a smaller stiffness") from None
-
-
-@dataclass(frozen=True, eq=False)
-class FieldResponse:
-    """Noise-free responses of the pair to a field on the left hand.
-
-    time (N,) s; base, field, uncorrected: {site: (N, 3)} hand positions and ``*_vel`` the
-    velocities (world frame): base = spring, no field (closed loop); field = spring and field
-    (closed loop, the controller unaware of both); uncorrected = the base run's commands
-    replayed open loop with the field and no spring, minus the same replay without the field,
-    plus the base path (so that uncorrected - base is D0). qpos: {"base", "field"} (N, nq).
-    """
-
-    time: np.ndarray
-    base: dict
-    field: dict
-    uncorrected: dict
-    base_vel: dict
-    field_vel: dict
-    qpos: dict
-    field_gain: float
-    stiffness: float
-
-
-def field_response(exp: BimanualExperiment, field_gain: float, stiffness: float = STIFFNESS, *,
-                   anchor: str = "path") -> FieldResponse:
-    """Run the base, field and open-loop replays without noise; see :class:`FieldResponse`.
-
-    Raises ``ValueError`` naming the stiffness (base run) or the field gain (field run) when
-    the closed loop diverges.
-    """
-    field_gain, stiffness = check_parameters(field_gain, stiffness)
-    rng = np.random.default_rng(0)  # no noise is drawn; the closed loop wants a generator
-    base = _perturbed(exp, exp.policy, 1, rng, 0.0, stiffness, anchor=anchor, quiet=True)
-    field = _perturbed(exp, exp.policy, 1, rng, field_gain, stiffness, anchor=anchor, quiet=True)
-    n, p, m = exp.lqg.n, exp.lqg.p, exp.lqg.m
-    replay = SimpleNamespace(L=np.zeros((exp.N - 1, m, n)), K=np.zeros((exp.N - 1, n, p)), l=base.u[0])
-    rep = _perturbed(exp, replay, 2, rng, field_gain, 0.0, anchor=anchor, quiet=True, trials=[0.0, 1.0],
-                     workspace=False)
-    sites = (PERTURBED_SITE, OTHER_SITE)
-    unc = {s: base.hand[s][0] + rep.hand[s][1] - rep.hand[s][0] for s in sites}
-    return FieldResponse(time=base.t, base={s: base.hand[s][0].copy() for s in sites},
-                         field={s: field.hand[s][0].copy() for s in sites}, uncorrected=unc,
-                         base_vel={s: base.hand_vel[s][0].copy() for s in sites},
-                         field_vel={s: field.hand_vel[s][0].copy() for s in sites},
-                         qpos={"base": base.qpos[0].copy(), "field": field.qpos[0].copy()},
-                         field_gain=field_gain, stiffness=stiffness)
-
-
-# layout of the Euclidean module's state that its correction_measures reads
-_EUCLID_INDEX = {"L.p": [0, 1], "L.v": [2, 3], "R.p": [4, 5], "R.v": [6, 7]}
-
-
-def correction_measures(resp: FieldResponse) -> dm.Corrections:
-    """Within- and between-hand correction of ``resp``: the Euclidean module's
-    :func:`mjofc.models.diedrichsen.correction_measures`, applied to the MuJoCo hands' true
-    x-y positions and velocities (left = perturbed "L", right = "R")."""
-    L, R = PERTURBED_SITE, OTHER_SITE
-
-    def layout(pos, vel):
-        return np.column_stack([pos[L][:, :2], vel[L][:, :2], pos[R][:, :2], vel[R][:, :2]])
-
-    zero = {s: np.zeros_like(v) for s, v in resp.base_vel.items()}
-    euclid = dm.FieldResponse(time=resp.time, base=layout(resp.base, resp.base_vel),
-                              field=layout(resp.field, resp.field_vel),
-                              uncorrected=layout(resp.uncorrected, zero), field_gain=resp.field_gain,
-                              stiffness=resp.stiffness, hand="L")
-    return dm.correction_measures(euclid, SimpleNamespace(index=_EUCLID_INDEX))
-
-
-def noisy_trials(exp: BimanualExperiment, field_gain: float, stiffness: float, n_trials: int,
-                 rng: np.random.Generator, *, anchor: str = "path", meta: dict | None = None) -> ClosedLoopResult:
-    """``n_trials`` closed-loop trials with the paper's sensory noise (no motor noise), the
-    field and the spring on the left hand. ``ValueError`` naming the parameter on divergence."""
-    field_gain, stiffness = check_parameters(field_gain, stiffness)
-    if not (isinstance(n_trials, (int, np.integer)) and not isinstance(n_trials, bool) and n_trials >= 1):
-        raise ValueError(f"n_trials must be an integer >= 1; got {n_trials!r}")
-    return _perturbed(exp, exp.policy, int(n_trials), rng, field_gain, stiffness, anchor=anchor, quiet=False,
-                      meta=meta)
-
-
-# --- the run for the README's main job -------------------------------------------------------
-def run_and_record(video, rerun, *, cursor: str = "one", direction: str = "rightward",
-                   field_gain: float = FIELD_GAIN, stiffness: float = STIFFNESS, trials: int = 20,
-                   seed: int = 0, ghosts: int = 3, max_logged_trials: int = 20, summary=None) -> dict:
-    """Run the experiment on the MuJoCo pair and write a video of both arms and a rerun recording.
-
-    ``cursor`` "one"/"two"; ``direction`` "leftward"/"rightward" (the field on the left hand,
-    F_x = ±field_gain · v_y; ``field_gain`` >= 0, N·s/m, 0 for no field); ``stiffness`` (N/m) the perturbed arm's lateral spring;
-    ``trials`` noisy trials (sensory noise, ``seed``); ``video`` (``.mp4``/``.gif``, trial 0
-    and ``ghosts`` faint trials, field force arrows, the targets) and ``rerun`` (``.rrd``,
-    :func:`mjofc.tasks.outputs.rerun_log.log_trials`): paths, or None to skip one; ``summary``: an
-    optional ``.json`` path for the returned dict. Everything is simulated and checked before
-    the first file is written; each file is written atomically and, if a later one fails, the
-    earlier ones are removed. Returns the noise-free corrections (``within_correction``,
-    ``between_correction``, ``peak_ratio``), the mean hand end points, the targets and the
-    paths written.
-
-    Raises ``ValueError`` for a bad argument or when the closed loop diverges (naming the
-    stiffness or the field gain).
-    """
-    from ..outputs.render import SUFFIXES
-
-    if direction not in DIRECTIONS:
-        raise ValueError(f"direction must be 'leftward' or 'rightward'; got {direction!r}")
-    if cursor not in CURSORS:
-        raise ValueError(f"cursor must be 'one' or 'two'; got {cursor!r}")
-    b, k = check_parameters(field_gain, stiffness)
-    if b < 0:
-        raise ValueError(f"field_gain (N·s/m) must be >= 0, the field's |b| (direction gives its sign); got {field_gain!r}")
-    gain = dm.field_gain_for(direction, b)
-    for name, v, lo in (("trials", trials, 1), ("ghosts", ghosts, 0), ("max_logged_trials", max_logged_trials, 1),
-                        ("seed", seed, 0)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
-            raise ValueError(f"{name} must be an integer >= {lo}; got {v!r}")
-    if video is None and rerun is None:
-        raise ValueError("give a video path, a rerun path or both")
-    if video is not None and Path(video).suffix.lower() not in SUFFIXES:
-        raise ValueError(f"video {str(video)!r} must end in one of {', '.join(SUFFIXES)}")
-    if rerun is not None and Path(rerun).suffix.lower() != ".rrd":
-        raise ValueError(f"rerun recording {str(rerun)!r} must end in .rrd")
-    if summary is not None and Path(summary).suffix.lower() != ".json":
-        raise ValueError(f"summary {str(summary)!r} must end in .json")
-
-    exp = build(cursor)
-    out = {"cursor": cursor, "direction": direction, "field_gain_n_s_per_m": gain,
-           "stiffness_n_per_m": k, "trials": int(trials), "seed": int(seed)}
-    if gain != 0:
-        c = correction_measures(field_response(exp, gain, k))
-        out.update(within_correction=c.within, between_correction=c.between, peak_ratio=c.peak_ratio)
-    res = noisy_trials(exp, gain, k, int(trials), np.random.default_rng(seed),
-                       meta={"experiment": "diedrichsen2007-bimanual", "cursor": cursor, "direction": direction})
-    sites = [PERTURBED_SITE, OTHER_SITE]
-    hand_pos = np.stack([res.hand[s] for s in sites], axis=2)               # (T, N, 2, 3)
-    M = np.zeros((3, 3))
-    M[:2, :2] = lateral_field(abs(gain), 1 if gain >= 0 else -1) if gain != 0 else 0.0
-    forces = np.zeros_like(hand_pos)
-    forces[:, :, 0] = res.hand_vel[PERTURBED_SITE] @ M.T                     # the field (not the spring)
-    T, N = hand_pos.shape[:2]
-    targets = np.broadcast_to(exp.world_targets(), (T, N) + exp.world_targets().shape)
-    for s in sites:
-        out[f"{s}_end_mean_m"] = res.hand[s][:, -1].mean(axis=0).tolist()
-    out["goal_m"] = {s: g.tolist() for s, g in exp.goal.items()}
-
-    written = []
-    try:
-        if video is not None:
-            from ..outputs.render import render_trials
-            render_trials(exp.model, res.qpos, video, t=res.t, targets=targets, forces=forces,
-                          ghosts=min(int(ghosts), T - 1), hand_sites=sites)
-            written.append(Path(video))
-        if rerun is not None:
-            from ..outputs.rerun_log import log_trials
-            log_trials(rerun, t=res.t, hand_pos=hand_pos, targets=targets, x=res.x, xhat=res.xhat, u=res.u,
-                       muscle_force=res.act, perturbation=forces, gains=np.asarray(exp.policy.L),
-                       state_names=list(exp.lqg.state_labels), max_trials=min(int(max_logged_trials), T),
-                       app_id=f"mjofc-diedrichsen2007-{cursor}-cursor",
-                       control_names=[exp.model.actuator(i).name for i in range(exp.model.nu)])
-            written.append(Path(rerun))
-        out["files"] = {"video": None if video is None else str(video), "rerun": None if rerun is None else str(rerun),
-                        "summary": None if summary is None else str(summary)}
-        if summary is not None:
-            from ..outputs.results import write_json
-            write_json(summary, out)
-    except BaseException:
-        for p in written:
-            p.unlink(missing_ok=True)
-        raise
-    return out

@@ -1,51 +1,87 @@
-"""One small executor for parameter sweeps: local processes by default.
+"""One small executor for parameter sweeps: local processes by default, a Dask cluster when given.
 
-Sweeps call ``run_map(fn, items)``; swapping the executor (a cluster's ``concurrent.futures``
-compatible pool, say) changes nothing else. ``fn`` must be a module-level function (picklable);
-results keep the order of ``items``. Each item carries its own seed, so the numbers do not depend
-on how the work is split.
+Sweeps call ``run_map(fn, items)``; ``fn`` must be a module-level function (picklable); results
+keep the order of ``items``. Each item carries its own seed, so the numbers do not depend on how
+the work is split (serially, on local processes or on a cluster). Where the work runs:
+
+* ``executor``: any ``concurrent.futures.Executor`` given by the caller;
+* ``processes=1``: in this process, no pool (what the tests and quick runs use);
+* a Dask scheduler (``scheduler="tcp://HOST:PORT"`` or the environment variable
+  ``MJOFC_SCHEDULER``): the items go to its workers through ``distributed.Client(...)``'s
+  ``concurrent.futures`` executor (the workers need mjofc installed);
+* otherwise local processes (``ProcessPoolExecutor``), ``processes`` of them (default: the
+  environment variable ``MJOFC_PROCESSES`` or the number of CPUs; one, or one item: here).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 from concurrent.futures import Executor, ProcessPoolExecutor
 from typing import Callable, Iterable, Sequence
 
-__all__ = ["run_map", "progress"]
+__all__ = ["run_map", "progress", "scheduler_address"]
 
 
 def progress(iterable: Iterable, total: int, label: str = "", stream=None):
-    """Yield from ``iterable``, drawing a one-line progress bar on stderr when it is a terminal."""
+    """Yield from ``iterable`` with a tqdm progress bar on ``stream`` (default stderr), shown only
+    when that is a terminal and there is more than one item."""
+    from tqdm import tqdm
+
     stream = sys.stderr if stream is None else stream
     show = total > 1 and hasattr(stream, "isatty") and stream.isatty()
-    for i, item in enumerate(iterable, 1):
-        if show:
-            filled = int(30 * i / total)
-            stream.write(f"\r{label} [{'#' * filled}{'.' * (30 - filled)}] {i}/{total}")
-            stream.flush()
-        yield item
-    if show:
-        stream.write("\n")
+    if not show:
+        yield from iterable
+        return
+    with tqdm(iterable, total=total, desc=label or None, file=stream, leave=False, dynamic_ncols=True) as bar:
+        yield from bar
 
 
-def run_map(fn: Callable, items: Sequence, *, processes: int | None = None,
-            executor: Executor | None = None, label: str = "sweep") -> list:
-    """``[fn(item) for item in items]``, in parallel on local processes (or ``executor``).
+def scheduler_address(scheduler: str | None = None) -> str | None:
+    """The Dask scheduler to use: ``scheduler``, else ``MJOFC_SCHEDULER``, else None (local)."""
+    address = scheduler if scheduler is not None else os.environ.get("MJOFC_SCHEDULER", "")
+    address = address.strip()
+    return address or None
 
-    ``processes`` defaults to the environment variable ``MJOFC_PROCESSES`` or the number of CPUs;
-    1 runs in this process (no pool), which is what tests use.
-    """
+
+@contextlib.contextmanager
+def _dask_executor(address: str):
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ValueError(f"a Dask scheduler was given ({address}) but dask.distributed is not installed; "
+                           "install it with: pip install 'mjofc[cluster]'") from None
+    try:
+        client = Client(address, set_as_default=False, timeout="30s")
+    except (OSError, TimeoutError) as exc:
+        raise OSError(f"cannot connect to the Dask scheduler at {address}: {exc}") from None
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()
+
+
+def run_map(fn: Callable, items: Sequence, *, processes: int | None = None, executor: Executor | None = None,
+            scheduler: str | None = None, label: str = "sweep") -> list:
+    """``[fn(item) for item in items]``, in this process, on local processes, on a Dask cluster
+    or on ``executor`` (see the module docstring for which is chosen)."""
     items = list(items)
+    if executor is not None:
+        return list(progress(executor.map(fn, items), len(items), label))
+    address = scheduler_address(scheduler) if processes != 1 else None
+    if address is not None:
+        with _dask_executor(address) as pool:
+            return list(progress(pool.map(fn, items), len(items), label))
     if processes is None:
         processes = int(os.environ.get("MJOFC_PROCESSES", os.cpu_count() or 1))
-    if executor is None and (processes <= 1 or len(items) <= 1):
+    if processes <= 1 or len(items) <= 1:
         return list(progress(map(fn, items), len(items), label))
-    own = executor is None
-    pool = executor or ProcessPoolExecutor(max_workers=min(processes, len(items)))
+    pool = ProcessPoolExecutor(max_workers=min(processes, len(items)))
     try:
         return list(progress(pool.map(fn, items), len(items), label))
+    except BaseException:
+        pool.shutdown(wait=True, cancel_futures=True)  # an error or ^C: drop the items not started
+        raise
     finally:
-        if own:
-            pool.shutdown()
+        pool.shutdown()

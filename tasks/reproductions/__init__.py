@@ -23,20 +23,107 @@ import numpy as np
 
 from ..outputs.results import save_figure, write_json
 
-__all__ = ["Claim", "Context", "Result", "reproduction", "names", "get", "run", "OUTPUTS"]
+__all__ = ["Claim", "KINDS", "paper", "check", "departure", "tally", "summary_line", "Context", "Result", "reproduction", "names", "get", "run", "OUTPUTS"]
 
 # what run writes into a reproduction's folder (name patterns); a folder holding anything else
 # is refused rather than replaced
 OUTPUTS = ("metrics.json", "*.png")
 
 
+KINDS = ("paper", "check", "departure")
+
+
 @dataclass(frozen=True)
 class Claim:
-    """A claim of the paper as a number: ``held`` is the check, ``detail`` the numbers behind it."""
+    """A claim as a number: ``held`` is the check, ``detail`` the numbers behind it.
+
+    ``kind`` says what a "held" means:
+
+    * ``"paper"`` — a statement of the paper. ``quote`` is the sentence of the seed text it
+      tests (verbatim, short) and ``where`` where it stands (figure, section); ``criterion`` is
+      the threshold's source: a number the paper gives, or a stated statistical criterion.
+    * ``"check"`` — a property that holds by construction or by the software (exact zeros of a
+      block-diagonal gain, a cache property, a fit to data simulated by the same model). Reported,
+      never counted as a reproduced claim.
+    * ``"departure"`` — a paper claim that does not come out here. ``held`` is still the paper's
+      claim evaluated every run; ``reason`` says why it departs (with the sensitivity runs as
+      evidence), ``measured`` is the number the claim turns on and ``expected`` its recorded
+      range ``(low, high)``: a run is as recorded when ``measured`` lies in it, so a regression
+      of a documented departure still fails the run.
+    """
 
     text: str
     held: bool
     detail: str = ""
+    kind: str = "paper"
+    quote: str = ""
+    where: str = ""
+    criterion: str = ""
+    reason: str = ""
+    measured: float | None = None
+    expected: tuple | None = None
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"claim kind must be one of {KINDS}; got {self.kind!r}")
+        if self.kind == "departure" and (self.measured is None or self.expected is None or not self.reason):
+            raise ValueError(f"departure {self.text!r} needs reason, measured and expected (low, high)")
+
+    @property
+    def as_recorded(self) -> bool:
+        """A departure whose measured value lies in its recorded range (always True otherwise)."""
+        if self.kind != "departure":
+            return True
+        lo, hi = self.expected
+        return bool(lo <= self.measured <= hi)
+
+    @property
+    def ok(self) -> bool:
+        """What the run's exit status turns on: a paper claim or check held, a departure as recorded."""
+        return self.as_recorded if self.kind == "departure" else bool(self.held)
+
+    def to_dict(self) -> dict:
+        d = {"text": self.text, "kind": self.kind, "held": self.held, "detail": self.detail}
+        for key in ("quote", "where", "criterion", "reason"):
+            if getattr(self, key):
+                d[key] = getattr(self, key)
+        if self.kind == "departure":
+            d.update(measured=self.measured, expected=list(self.expected), as_recorded=self.as_recorded)
+        return d
+
+
+def paper(text: str, held: bool, detail: str = "", *, quote: str, where: str, criterion: str) -> Claim:
+    """A claim of the paper (see :class:`Claim`)."""
+    return Claim(text, bool(held), detail, "paper", quote=quote, where=where, criterion=criterion)
+
+
+def check(text: str, held: bool, detail: str = "") -> Claim:
+    """A property that holds by construction (see :class:`Claim`)."""
+    return Claim(text, bool(held), detail, "check")
+
+
+def departure(text: str, held: bool, detail: str = "", *, quote: str, where: str, reason: str,
+              measured: float, expected: tuple) -> Claim:
+    """A paper claim that does not come out, with its reason and recorded range (see :class:`Claim`)."""
+    return Claim(text, bool(held), detail, "departure", quote=quote, where=where, reason=reason,
+                 measured=float(measured), expected=(float(expected[0]), float(expected[1])))
+
+
+def tally(claims) -> dict:
+    """Counts for the summary line "paper claims held k/n, departures d, checks c/c"."""
+    kinds = {k: [c for c in claims if c.kind == k] for k in KINDS}
+    return {"paper_held": sum(c.held for c in kinds["paper"]), "paper": len(kinds["paper"]),
+            "departures": len(kinds["departure"]),
+            "departures_as_recorded": sum(c.as_recorded for c in kinds["departure"]),
+            "checks_held": sum(c.held for c in kinds["check"]), "checks": len(kinds["check"])}
+
+
+def summary_line(claims) -> str:
+    """``paper claims held k/n, departures d (as recorded e/d), checks c/c``."""
+    t = tally(claims)
+    return (f"paper claims held {t['paper_held']}/{t['paper']}, departures {t['departures']} "
+            f"(as recorded {t['departures_as_recorded']}/{t['departures']}), "
+            f"checks {t['checks_held']}/{t['checks']}")
 
 
 @dataclass
@@ -81,7 +168,8 @@ class Result:
 
     @property
     def all_held(self) -> bool:
-        return all(c.held for c in self.claims)
+        """Every paper claim and check held and every departure measured as recorded."""
+        return all(c.ok for c in self.claims)
 
 
 _REGISTRY: dict[str, Reproduction] = {}
@@ -139,7 +227,8 @@ def run(name: str, out, *, trials: int | None = None, seed: int = 0, plant: str 
             "reproduction": name, "title": rep.title, "source": rep.source,
             "trials": ctx.trials, "seed": ctx.seed, "plant": plant,
             "metrics": metrics,
-            "claims": [{"text": c.text, "held": c.held, "detail": c.detail} for c in claims],
+            "claims": [c.to_dict() for c in claims],
+            "summary": tally(claims),
             "figures": [p.name for p in ctx.figures], "seconds": round(seconds, 2),
         })
     figures = [out / p.relative_to(stage.folder) for p in ctx.figures]  # where they are now

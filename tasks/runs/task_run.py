@@ -15,16 +15,19 @@ checked (:func:`check_outputs`) before anything is simulated.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
 from ...controllers._checks import positive_float
 from ...controllers.linear_sim import moments
+from ..analysis.reach_metrics import mean_se, reach_metrics
 from ..sim.closed_loop import ClosedLoopResult, run_closed_loop
-from ..outputs.results import StagedFolder, check_creatable, check_output_folder, save_figure, save_trials, write_json
+from ..outputs.results import (StagedFolder, check_creatable, check_output_folder, save_figure, save_trials,
+                               to_jsonable, write_json)
 
-__all__ = ["run_task", "world_targets", "summarize", "check_outputs", "RUN_OUTPUTS"]
+__all__ = ["run_task", "TaskRun", "world_targets", "summarize", "check_outputs", "option_values", "RUN_OUTPUTS"]
 
 # what run_task writes into its folder (name patterns); a folder holding anything else is refused
 RUN_OUTPUTS = ("trials.npz", "metrics.json", "*.png", "*.mp4", "*.gif", "*.rrd")
@@ -65,8 +68,23 @@ def world_targets(env, result: ClosedLoopResult) -> np.ndarray:
     return np.broadcast_to(fixed, (T, N) + fixed.shape)
 
 
+def option_values(options: dict) -> dict:
+    """The task options as written to metrics.json: the parsed values (numbers, lists, strings),
+    a value JSON cannot hold as its ``repr``."""
+    out = {}
+    for k, v in options.items():
+        try:
+            out[k] = to_jsonable(v)
+        except (TypeError, ValueError):
+            out[k] = repr(v)
+    return out
+
+
 def summarize(env, result: ClosedLoopResult) -> dict:
-    """Numbers per task: end-point error per hand (mean path and per trial), realized cost."""
+    """Numbers per task: realized cost; per hand site the end-point error and scatter, the
+    lateral deviation from the start–target line and the peak speed
+    (:func:`mjofc.tasks.analysis.reach_metrics.reach_metrics`); ``*_se`` standard errors of
+    means over trials (None with one trial)."""
     T = result.qpos.shape[0]
     policy = env.task.policy
     targets = world_targets(env, result)[:, -1]
@@ -77,21 +95,17 @@ def summarize(env, result: ClosedLoopResult) -> dict:
     metrics = {"trials": T, "duration_s": float(result.t[-1]), "expected_cost_design": policy.expected_cost,
                "expected_cost_linear_model": moments(policy, plant=plant).expected_cost}
     if result.cost is not None:
-        metrics["mean_cost"] = float(result.cost.mean())
-        metrics["mean_cost_se"] = float(result.cost.std(ddof=1) / np.sqrt(T)) if T > 1 else 0.0
+        metrics["mean_cost"], metrics["mean_cost_se"] = mean_se(result.cost)
     if len(hands) == targets.shape[1]:
         for h, k in zip(hands, range(targets.shape[1])):
-            end = result.hand[h][:, -1]
-            metrics[f"{h}_end_error_mean_path_m"] = float(np.linalg.norm(end.mean(0) - targets[:, k].mean(0)))
-            metrics[f"{h}_end_error_per_trial_m"] = float(np.linalg.norm(end - targets[:, k], axis=1).mean())
-            metrics[f"{h}_end_sd_m"] = [float(v) for v in end.std(axis=0, ddof=1)] if T > 1 else [0.0] * 3
+            metrics.update(reach_metrics(h, result.t, result.hand[h], result.hand_vel[h], targets[:, k]))
     if len(hands) > 1 and targets.shape[1] == 1:  # one cursor at the mean of the hands
         cursor = np.mean([result.hand[h][:, -1] for h in hands], axis=0)
         metrics["cursor_end_error_mean_path_m"] = float(np.linalg.norm(cursor.mean(0) - targets[:, 0].mean(0)))
         metrics["cursor_end_error_per_trial_m"] = float(np.linalg.norm(cursor - targets[:, 0], axis=1).mean())
     for h in hands:
-        speed = np.linalg.norm(result.hand_vel[h].mean(0), axis=1)
-        metrics[f"{h}_peak_speed_m_s"] = float(speed.max())
+        if f"{h}_peak_speed_m_s" not in metrics:  # a hand without a target of its own
+            metrics[f"{h}_peak_speed_m_s"] = float(np.linalg.norm(result.hand_vel[h].mean(0), axis=1).max())
     return metrics
 
 
@@ -138,17 +152,46 @@ def _figure(env, result: ClosedLoopResult, title: str):
     return fig
 
 
-def run_task(name: str, out, *, trials: int = 100, seed: int = 0, video=None, rerun=None, ghosts: int = 3,
-             options: dict | None = None, slowdown: float = 4.0) -> dict:
-    """Run task ``name`` (registry options ``options``) for ``trials`` trials and write the outputs.
+@dataclasses.dataclass(frozen=True, eq=False)
+class TaskRun(Mapping):
+    """What :func:`run_task` returns: a read-only mapping of the metrics (``run["hand_lateral_peak_m"]``,
+    ``dict(run)``) with the trials attached: ``result`` the :class:`ClosedLoopResult` (arrays
+    (trials, time, ...)), ``metrics`` the dict written to metrics.json, ``env`` the dm-control
+    environment (``env.task.lqg``, ``.reach.model``, ``.policy``, ``.perturbations``) and ``out``
+    the folder written (None when nothing was written)."""
 
-    Returns the metrics (also written to ``out/metrics.json``) with the paths written. The
-    destinations are checked first (:func:`check_outputs`); the folder ``out`` is replaced as a
-    whole at the end (:class:`StagedFolder`): a failure leaves the earlier folder as it was.
+    name: str
+    result: ClosedLoopResult
+    metrics: dict
+    env: object
+    out: Path | None = None
+
+    def __getitem__(self, key):
+        return self.metrics[key]
+
+    def __iter__(self):
+        return iter(self.metrics)
+
+    def __len__(self) -> int:
+        return len(self.metrics)
+
+
+def run_task(name: str, out=None, *, trials: int = 100, seed: int = 0, video=None, rerun=None, ghosts: int = 3,
+             options: dict | None = None, slowdown: float = 4.0) -> TaskRun:
+    """Run task ``name`` (registry options ``options``) for ``trials`` trials; write the outputs
+    to the folder ``out`` unless it is None.
+
+    Returns a :class:`TaskRun`: the metrics (also written to ``out/metrics.json``, with the paths
+    written under ``files``), the trials and the environment. The destinations are checked first
+    (:func:`check_outputs`); the folder ``out`` is replaced as a whole at the end
+    (:class:`StagedFolder`): a failure leaves the earlier folder as it was.
     """
     from ..envs.registry import load
 
-    check_outputs(out, video=video, rerun=rerun)
+    if out is None and (video is not None or rerun is not None):
+        raise ValueError("a video or a rerun recording is written with the results: give the folder out too")
+    if out is not None:
+        check_outputs(out, video=video, rerun=rerun)
     positive_float("slowdown", slowdown, "video seconds per simulated second")
     options = dict(options or {})
     if "seed" in options:  # the environment's own episodes' seed: the batch here draws from ``seed``
@@ -158,12 +201,14 @@ def run_task(name: str, out, *, trials: int = 100, seed: int = 0, video=None, re
     task = env.task
     res = run_closed_loop(task.lqg, task.reach.model, task.policy, trials, np.random.default_rng(seed),
                           perturbations=task.perturbations, gates=task.gates, jumps=task.jumps,
-                          meta={"task": name, "options": {k: repr(v) for k, v in options.items()}, "seed": seed})
+                          meta={"task": name, "options": option_values(options), "seed": seed})
+    metrics = {"task": name, "options": option_values(options), "seed": seed, **summarize(env, res)}
+    if out is None:
+        return TaskRun(name, res, metrics, env)
     out = Path(out)
-    metrics = {"task": name, "options": {k: repr(v) for k, v in options.items()}, "seed": seed, **summarize(env, res)}
     with StagedFolder(out, RUN_OUTPUTS) as stage:
         _write_outputs(stage, env, res, name, trials, seed, video, rerun, ghosts, metrics, slowdown)
-    return metrics
+    return TaskRun(name, res, metrics, env, out)
 
 
 def _write_outputs(stage: StagedFolder, env, res: ClosedLoopResult, name: str, trials: int, seed: int, video,

@@ -26,8 +26,8 @@ from ...controllers._threads import one_blas_thread
 from ...controllers.linear_sim import realized_cost
 from ...models.lqg_model import LQGModel
 from .perturbations import Perturbation
-from .runtime import (Estimator, Gate, PlantArrays, Sensorimotor, TargetJump, check_gates, check_perturbations,
-                      gate_mask, lqg_state)
+from .runtime import (Estimator, Gate, PlantArrays, Sensorimotor, TargetJump, check_gates, check_jumps,
+                      check_perturbations, gate_mask, lqg_state)
 
 __all__ = ["ClosedLoopResult", "SimulationDiverged", "Gate", "TargetJump", "run_closed_loop"]
 
@@ -152,23 +152,12 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
     lin, dt = lqg.lin, lqg.dt
     check_gates(internal, gates, (N - 1) * dt)
     check_perturbations(perturbations, (N - 1) * dt)
+    check_jumps(lqg, jumps, (N - 1) * dt, T)
     jump_plan = []
     for jp in jumps:
-        if jp.target not in lqg.target_names:
-            raise ValueError(f"unknown target block {jp.target!r} in jump; target blocks: "
-                             f"{', '.join(lqg.target_names) or 'none'}")
-        if not 0 <= jp.time < (N - 1) * dt:
-            raise ValueError(f"target jump at {jp.time} s is outside the trial (0 to {(N - 1) * dt:g} s)")
         blk = lqg.blocks[jp.target]
-        size = blk.stop - blk.start
-        delta = np.atleast_1d(np.asarray(jp.delta, float))
-        if delta.shape not in ((1,), (size,)) or not np.isfinite(delta).all():
-            raise ValueError(f"jump of {jp.target!r}: delta must be {size} finite number(s) (or one for all); "
-                             f"got {jp.delta!r}")
-        delta = np.broadcast_to(delta, (size,))
+        delta = np.broadcast_to(np.atleast_1d(np.asarray(jp.delta, float)), (blk.stop - blk.start,))
         mask = np.ones(T, bool) if jp.trials is None else np.asarray(jp.trials, bool)
-        if mask.shape != (T,):
-            raise ValueError(f"jump trials mask must have shape ({T},); got {mask.shape}")
         jump_plan.append((int(round(jp.time / dt)), jp.target, delta, mask))
     if batch is None:
         batch = mujoco.batch.Batch(model, T, nthread=nthread, persistent=True)

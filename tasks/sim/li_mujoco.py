@@ -1,4 +1,4 @@
-"""Li et al. 2018's single fixed policy driving the MJCF plants in closed loop (issue 5 §4).
+"""Li et al. 2018's single fixed policy driving the MJCF plants in closed loop.
 
 The policy (K, L) of :func:`~mjofc.controllers.infinite_horizon.solve_infinite_horizon` acts on
 the plant state *relative to the target*. Here the plant is MuJoCo's: the single-joint arm
@@ -12,6 +12,14 @@ t_e = 40 ms) or the Liu–Todorov point mass (``point_mass_2d`` with b = 10 N·s
     x̂* ← x̂* + (A* x̂* + B* u) dt + K (dy − C* x̂* dt)   (gated modalities: K_s = 0)      (2.7)
     u = −L x̂*; control-dependent noise Y u dγ as a command perturbation B⁺Y u dγ/dt;
     additive G dω as a kick of the state (mapped back to z); target jumps move the target.
+
+The controller's half is the shared :class:`~mjofc.tasks.sim.runtime.Estimator`: eq 2.7 is
+its update x̂' = x̂ (A − K H)' + u B' + y K' with the Euler internal model of
+:class:`EulerModel` (A = I + A* dt, B = B* dt, H = C* dt, y = dy). The body's half is Li's own
+(:func:`run_li_mujoco`): the senses read Li's state x mapped from the whole MuJoCo state, not
+MuJoCo's sensors, through continuous-time delayed copies with state-dependent (Weber) noise
+Z_s x_s dδ_s, and the additive process noise G dω kicks the state; the shared
+:class:`~mjofc.tasks.sim.runtime.Sensorimotor` has neither.
 
 The map z → x is linear (derived from the plant's equations, below), so for these linear
 plants the MuJoCo loop and :func:`~mjofc.controllers.infinite_horizon.simulate_sde` are the
@@ -31,8 +39,9 @@ from ... import models
 from ...controllers._threads import one_blas_thread
 from ...controllers.infinite_horizon import InfiniteHorizonPolicy
 from ...models.sensors import MuscleStage
+from .runtime import Estimator, PlantArrays
 
-__all__ = ["LiPlant", "single_joint_plant", "point_mass_plant", "LiTrials", "run_li_mujoco"]
+__all__ = ["LiPlant", "single_joint_plant", "point_mass_plant", "EulerModel", "LiTrials", "run_li_mujoco"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,6 +81,37 @@ def point_mass_plant(*, viscosity=10.0, tau=0.05) -> LiPlant:
 
 
 @dataclass(frozen=True, eq=False)
+class EulerModel:
+    """Li's estimator (eq 2.7) as the internal model of the shared
+    :class:`~mjofc.tasks.sim.runtime.Estimator`, whose update is x̂' = x̂ (A − K H)' + u B' + y K':
+    with A = I + A* dt, B = B* dt, H = C* dt and the reading y = dy this is
+    x̂* + (A* x̂* + B* u) dt + K (dy − C* x̂* dt). ``x0`` (N*,) or (trials, N*): the initial
+    estimate."""
+
+    A: np.ndarray
+    B: np.ndarray
+    H: np.ndarray
+    x0: np.ndarray
+
+    @classmethod
+    def of(cls, policy: InfiniteHorizonPolicy, dt: float, x0) -> "EulerModel":
+        N = policy.A_star.shape[0]
+        return cls(np.eye(N) + policy.A_star * dt, policy.B_star * dt, policy.C_star * dt, np.asarray(x0, float))
+
+    @property
+    def n(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def m(self) -> int:
+        return self.B.shape[1]
+
+    @property
+    def p(self) -> int:
+        return self.H.shape[0]
+
+
+@dataclass(frozen=True, eq=False)
 class LiTrials:
     """t (N,); x, xhat (T, N, N*) Li's augmented state (true, estimated); u (T, N-1, m);
     target (T, N, n) the target in x's coordinates; qpos (T, N, nq)."""
@@ -96,8 +136,8 @@ def run_li_mujoco(policy: InfiniteHorizonPolicy, plant: LiPlant, x0, duration: f
     nz = nq + nv + na + (model.nu if plant.muscle is not None else 0)
     if plant.T.shape != (n, nz):
         raise ValueError(f"plant map has shape {plant.T.shape}; the policy needs ({n}, {nz})")
-    As, Bs, Cs, Ds = policy.A_star, policy.B_star, policy.C_star, policy.D_star
-    Nst = As.shape[0]
+    Cs, Ds = policy.C_star, policy.D_star
+    Nst = policy.A_star.shape[0]
     reps = Nst // n
     x0 = np.broadcast_to(np.asarray(x0, float), (T, n)).copy()
     # start at rest, the effector at the origin: the target sits at -x0 in z coordinates
@@ -105,13 +145,13 @@ def run_li_mujoco(policy: InfiniteHorizonPolicy, plant: LiPlant, x0, duration: f
     for i in plant.position_index:
         target[:, i] = -x0[:, i]
     batch = mujoco.batch.Batch(model, T, persistent=True)
-    qpos, qvel, act, ctrl = (batch.bind(k) for k in ("qpos", "qvel", "act", "ctrl"))
+    arrays = PlantArrays(*(batch.bind(k) for k in ("qpos", "qvel", "act", "ctrl", "sensordata", "xfrc_applied")))
     batch.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
-    qpos[:], qvel[:], act[:], ctrl[:] = 0.0, 0.0, 0.0, 0.0
+    arrays.qpos[:], arrays.qvel[:], arrays.act[:], arrays.ctrl[:] = 0.0, 0.0, 0.0, 0.0
     batch.forward()
     g = np.zeros((T, model.nu))
     x_delayed = [x0.copy() for _ in range(reps - 1)]
-    xhat = np.tile(x0, (1, reps))
+    est = Estimator(EulerModel.of(policy, dt, np.tile(x0, (1, reps))), policy, T)  # eq 2.7
     Bpinv_Y = [np.linalg.pinv(policy.B_star[:n]) @ Y[:n] for Y in policy.Y_star]
     G = policy.G_star[:n]
     jump_at = {}
@@ -129,11 +169,12 @@ def run_li_mujoco(policy: InfiniteHorizonPolicy, plant: LiPlant, x0, duration: f
     TG = np.empty((T, steps + 1, n))
     QP = np.empty((T, steps + 1, nq))
     sq = np.sqrt(dt)
-    Ct, At_, Bt_, Lt = Cs.T, As.T, Bs.T, policy.L.T
+    Ct = Cs.T
     taus = _taus(policy)
+    available = {}  # the sensed values reaching the estimator, per set of gated modalities (K_s = 0)
 
     def z_now():
-        parts = [qpos, qvel, act] + ([g] if plant.muscle is not None else [])
+        parts = [arrays.qpos, arrays.qvel, arrays.act] + ([g] if plant.muscle is not None else [])
         return np.hstack(parts)
 
     with one_blas_thread():
@@ -143,10 +184,10 @@ def run_li_mujoco(policy: InfiniteHorizonPolicy, plant: LiPlant, x0, duration: f
                     target[:, i] += jump_at[k][i]
             x = z_now() @ plant.T.T - target
             xs = np.hstack([x] + x_delayed)
-            X[:, k], XH[:, k], TG[:, k], QP[:, k] = xs, xhat, target, qpos
+            X[:, k], XH[:, k], TG[:, k], QP[:, k] = xs, est.xhat, target, arrays.qpos
             if k == steps:
                 break
-            u = -xhat @ Lt
+            u = est.control(k)   # u = −L x̂*
             U[:, k] = u
             # senses: dy* = C* x* dt + Σ_s Z_s x_s dδ_s + D* dξ (eq 2.2)
             dy = xs @ Ct * dt + (rng.standard_normal((T, Ds.shape[1])) * sq) @ Ds.T
@@ -159,28 +200,27 @@ def run_li_mujoco(policy: InfiniteHorizonPolicy, plant: LiPlant, x0, duration: f
                 un += (rng.standard_normal((T, 1)) / sq) * (u @ BY.T)
             kick = (rng.standard_normal((T, G.shape[1])) * sq) @ G.T @ plant.T_inv.T
             if plant.muscle is not None:
-                ctrl[:] = g
+                arrays.ctrl[:] = g
                 g = plant.muscle.apply(g, un, dt)
             else:
-                ctrl[:] = un
-            qpos[:] += kick[:, :nq]
-            qvel[:] += kick[:, nq:nq + nv]
-            act[:] += kick[:, nq + nv:nq + nv + na]
+                arrays.ctrl[:] = un
+            arrays.qpos[:] += kick[:, :nq]
+            arrays.qvel[:] += kick[:, nq:nq + nv]
+            arrays.act[:] += kick[:, nq + nv:nq + nv + na]
             if plant.muscle is not None:
                 g += kick[:, nq + nv + na:]
             # the delayed copies (eq 2.3) and the estimator (eq 2.7)
             for i, tau in enumerate(taus):
                 x_delayed[i] = x_delayed[i] + (x - x_delayed[i]) / tau * dt
-            Kk = policy.K
-            off = [s for s, a, b in gates if a <= k * dt < b]
-            if off:
-                Kk = Kk.copy()
+            off = tuple(s for s, a, b in gates if a <= k * dt < b)
+            if off not in available:
+                available[off] = None if not off else np.ones(est.internal.p, bool)
                 for s in off:
-                    Kk[:, policy.columns[s]] = 0.0
-            xhat = xhat + (xhat @ At_ + u @ Bt_) * dt + (dy - xhat @ Ct * dt) @ Kk.T
+                    available[off][policy.columns[s]] = False
+            est.update(u, dy, k, available[off])
             batch.step()
-            if not np.all(np.isfinite(qvel)):
-                bad = int(np.argmax(~np.isfinite(qvel).all(axis=1)))
+            if not np.all(np.isfinite(arrays.qvel)):
+                bad = int(np.argmax(~np.isfinite(arrays.qvel).all(axis=1)))
                 raise FloatingPointError(f"simulation diverged in trial {bad} at step {k + 1}")
     return LiTrials(t=np.arange(steps + 1) * dt, x=X, xhat=XH, u=U, target=TG, qpos=QP)
 

@@ -10,16 +10,22 @@ All are schedulable per trial (``trials``: a boolean mask or per-trial gains) an
   Cartesian form, lateral fields); :func:`curl_field`, :func:`lateral_field` build M.
 * :class:`PositionField`: F = -k (p - anchor) (springs; a force channel with ``axis``).
 * :class:`ConstantForce`: a fixed force, e.g. a pulse when given a short window.
+
+The schedule of a trial's other events is here too: :class:`Gate` (a sensory modality switched
+off over a window) and :class:`TargetJump` (a target block moved at a time). Each thing has one
+check: :func:`check_window` (a time window), :func:`check_gates`, :func:`check_jumps` and
+:func:`check_perturbations` (against the model and the trial's duration).
 """
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["check_window", "Perturbation", "VelocityField", "PositionField", "ConstantForce", "curl_field",
-           "lateral_field"]
+__all__ = ["Perturbation", "VelocityField", "PositionField", "ConstantForce", "curl_field", "lateral_field",
+           "Gate", "TargetJump", "check_window", "check_gates", "check_jumps", "check_perturbations"]
 
 
 @dataclass(frozen=True)
@@ -121,15 +127,97 @@ class ConstantForce(Perturbation):
 
 
 def check_window(what: str, window) -> tuple[float, float]:
-    """``window`` as (start, end) floats with 0 <= start < end (start finite, end may be inf)."""
+    """``window`` as (start, end) floats with 0 <= start < end (start finite, end may be inf): the
+    one check of a time window, for perturbations and sensory gates alike."""
     try:
-        start, end = (float(v) for v in window)
+        start, end = window
     except (TypeError, ValueError):
         raise ValueError(f"{what} window must be (start, end) in seconds; got {window!r}") from None
+    for part, value, kind in (("start", start, "a finite number"), ("end", end, "a number (inf: no end)")):
+        try:
+            if isinstance(value, (str, bytes, bool, np.bool_)):
+                raise TypeError
+            float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{what} window must be (start, end) in seconds; {what} {part} must be {kind}; "
+                             f"got {value!r}") from None
+    start, end = float(start), float(end)
     if not (np.isfinite(start) and 0 <= start < end):
         raise ValueError(f"{what} window must have a finite start before its end (s), 0 <= start < end "
                          f"(end may be inf); got {window!r}")
     return start, end
+
+
+@dataclass(frozen=True)
+class Gate:
+    """Switch a sensory modality off (its K columns set to 0) over ``window`` = (start, end) s."""
+
+    modality: str
+    window: tuple
+
+
+@dataclass(frozen=True)
+class TargetJump:
+    """At ``time`` (s) the target block ``target`` moves by ``delta``; the controller sees it
+    (the target states of its estimate jump too). ``trials``: None (all) or a boolean mask."""
+
+    target: str
+    time: float
+    delta: tuple
+    trials: object = None
+
+
+# --- the checks of a trial's schedule: one per thing, used by the batched closed loop and the
+# --- dm-control environments alike (``lqg``: an LQGModel; its sensor models and target blocks)
+def check_gates(lqg, gates, duration: float) -> None:
+    """Each gate names a modality of ``lqg`` and a window (:func:`check_window`) inside the trial
+    (0 to ``duration`` s)."""
+    names = [sm.name for sm in lqg.sensor_models]
+    for g in gates:
+        if g.modality not in names:
+            raise ValueError(f"unknown modality {g.modality!r} in gate; modalities: {', '.join(names)}")
+        start, end = check_window("gate", g.window)
+        if end > duration + 1e-12:
+            raise ValueError(f"gate window {g.window} is outside the trial (0 to {duration:g} s)")
+
+
+def check_jumps(lqg, jumps, duration: float, n_trials: int | None = None) -> None:
+    """Each target jump names a target block of ``lqg``, happens inside the trial (0 <= time <
+    ``duration`` s), moves the block by finite numbers (one per state of the block, or one for
+    all) and, with ``n_trials`` given, has a trials mask of shape (n_trials,)."""
+    for jp in jumps:
+        if jp.target not in lqg.target_names:
+            raise ValueError(f"unknown target block {jp.target!r} in jump; target blocks: "
+                             f"{', '.join(lqg.target_names) or 'none'}")
+        t = jp.time
+        expected = (f"target jump time must be a number of seconds inside the trial (0 to {duration:g} s, "
+                    "the end excluded)")
+        if isinstance(t, (bool, np.bool_)) or not isinstance(t, numbers.Real) or not np.isfinite(t):
+            raise ValueError(f"{expected}; got {t!r}")
+        if not 0 <= t < duration:
+            raise ValueError(f"{expected}; got {float(t)!r}, outside the trial")
+        blk = lqg.blocks[jp.target]
+        size = blk.stop - blk.start
+        try:
+            delta = np.atleast_1d(np.asarray(jp.delta, float))
+        except (TypeError, ValueError):
+            delta = None
+        if delta is None or delta.shape not in ((1,), (size,)) or not np.isfinite(delta).all():
+            shown = tuple(delta.tolist()) if delta is not None and delta.ndim == 1 else jp.delta
+            raise ValueError(f"jump of {jp.target!r}: delta must be {size} finite number(s) (the size of "
+                             f"the target block, or one for all); got {shown!r}")
+        if n_trials is not None and jp.trials is not None and np.shape(jp.trials) != (n_trials,):
+            raise ValueError(f"jump trials mask must have shape ({n_trials},); got {np.shape(jp.trials)}")
+
+
+def check_perturbations(perturbations, duration: float) -> None:
+    """Each perturbation's window starts inside the trial (0 to ``duration`` s) and before it
+    ends (the end may be later, e.g. the default ``inf``): one that never acts is an error."""
+    for pz in perturbations:  # the window itself is checked when the perturbation is made
+        start = pz.window[0]
+        if not start < duration:
+            raise ValueError(f"{type(pz).__name__} on {pz.body!r}: window {pz.window} starts outside the "
+                             f"trial (0 to {duration:g} s), so it would never act; move its start into the trial")
 
 
 def _floats(what: str, arg: str, value, shape=None) -> np.ndarray:

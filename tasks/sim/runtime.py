@@ -22,29 +22,11 @@ import numpy as np
 
 from ...models.lqg_model import LQGModel
 from ...models.naming import body_id, sensor_slice, site_id
-from .perturbations import check_window
+# the schedule of a trial (gates, target jumps) and its checks, defined in .perturbations
+from .perturbations import Gate, TargetJump, check_gates, check_jumps, check_perturbations
 
 __all__ = ["Gate", "TargetJump", "PlantArrays", "Sensorimotor", "Estimator", "gate_mask", "lqg_state",
-           "check_gates", "check_perturbations"]
-
-
-@dataclass(frozen=True)
-class Gate:
-    """Switch a sensory modality off (its K columns set to 0) over ``window`` = (start, end) s."""
-
-    modality: str
-    window: tuple
-
-
-@dataclass(frozen=True)
-class TargetJump:
-    """At ``time`` (s) the target block ``target`` moves by ``delta``; the controller sees it
-    (the target states of its estimate jump too). ``trials``: None (all) or a boolean mask."""
-
-    target: str
-    time: float
-    delta: tuple
-    trials: object = None
+           "check_gates", "check_jumps", "check_perturbations"]
 
 
 @dataclass
@@ -102,27 +84,6 @@ def gate_mask(lqg: LQGModel, gates, time: float) -> np.ndarray | None:
     for g in active:
         mask[cols[names.index(g.modality)]] = False
     return mask
-
-
-def check_gates(lqg: LQGModel, gates, duration: float) -> None:
-    """Each gate names a modality of ``lqg`` and a window inside the trial (0 to ``duration`` s)."""
-    names = [sm.name for sm in lqg.sensor_models]
-    for g in gates:
-        if g.modality not in names:
-            raise ValueError(f"unknown modality {g.modality!r} in gate; modalities: {', '.join(names)}")
-        start, end = check_window("gate", g.window)
-        if end > duration + 1e-12:
-            raise ValueError(f"gate window {g.window} is outside the trial (0 to {duration:g} s)")
-
-
-def check_perturbations(perturbations, duration: float) -> None:
-    """Each perturbation's window starts inside the trial (0 to ``duration`` s) and before it
-    ends (the end may be later, e.g. the default ``inf``): one that never acts is an error."""
-    for pz in perturbations:  # the window itself is checked when the perturbation is made
-        start = pz.window[0]
-        if not start < duration:
-            raise ValueError(f"{type(pz).__name__} on {pz.body!r}: window {pz.window} starts outside the "
-                             f"trial (0 to {duration:g} s), so it would never act; move its start into the trial")
 
 
 class Sensorimotor:

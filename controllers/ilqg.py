@@ -1,0 +1,224 @@
+"""Iterative LQG with a line search on the expected cost (Todorov & Li 2005; Tassa, Erez &
+Todorov 2012).
+
+A nonlinear plant linearized along a nominal path (x̄, ū) — the states (N, n) and commands
+(N-1, m) of a noise-free run — is a time-varying LQG problem P(x̄, ū) (dynamics A[t] and the
+Gauss–Newton quadratic of a nonlinear cost, both exact *at* the path, the affine parts carried
+by a constant state). Solving it and taking the linear model's predicted mean path as the next
+nominal is the plain relinearization (:func:`plain_passes`). On a redundant arm it can
+oscillate: the linear model is good only near the path it was made on, the solution jumps far
+from it, and the next linearization undoes the jump.
+
+:func:`ilqg` makes every iteration a step that decreases the expected cost:
+
+1. solve P(x̄, ū) for the optimal gains L*, K* (:func:`mjofc.controllers.lqg.solve_finite_horizon`);
+2. line search on the feedforward change (Todorov & Li 2005, §4, "line search"): the policy
+   u[t] = ū[t] + α k[t] - L*[t] (x[t] - x̄[t]), k[t] = -L*[t] x̄[t] - ū[t] — in the fixed
+   coordinates, u = -L* x + l with l[t] = (1 - α)(ū[t] + L*[t] x̄[t]). α = 1 is the plain
+   step, α = 0 reproduces the nominal path exactly (whatever the gains). For α = 1, 1/2,
+   1/4, ... the policy is run on the plant (``rollout``, noise-free), the plant is linearized
+   along that run, and the policy's exact expected cost on that linearization
+   (:func:`mjofc.controllers.linear_sim.moments`, whose cost terms are the true cost at the
+   run's own path) is compared with that of α = 0 (the new gains on the old path); the first
+   α that lowers it is taken (the backtracking of Tassa et al. 2012, §II-F, without their
+   expected-reduction ratio). For α small enough the step stays where the linearization is
+   accurate and the cost falls unless the path is already stationary, so each iteration makes
+   progress;
+3. converged when a full step (α = 1) changes the path by at most ``path_tol`` (``distance``,
+   e.g. metres of hand path) and the expected cost by at most ``cost_tol`` (relative): the
+   path is then a fixed point of the relinearization and the policy is the LQG optimum of
+   the plant linearized along it.
+
+It reports every iteration (:class:`ILQGIteration`: expected cost, path change, step α,
+line-search tries) and warns (:class:`ILQGWarning`) or raises
+(:class:`~mjofc.controllers.lqg.ConvergenceError`) when it stops without converging: at
+``max_iter``, or when no step of at least ``min_step`` lowers the cost away from a fixed point.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ._checks import positive_float, positive_int
+from .linear_sim import moments
+from .lqg import ConvergenceError, FiniteHorizonPolicy, LinearPolicy, LQGProblem, mean_path, solve_finite_horizon
+
+__all__ = ["ILQGIteration", "ILQGResult", "ILQGWarning", "ilqg", "plain_passes", "solve", "expected_cost"]
+
+
+class ILQGWarning(UserWarning):
+    """:func:`ilqg` stopped without converging (the message says where and why)."""
+
+
+@dataclass(frozen=True)
+class ILQGIteration:
+    """One iteration: the expected cost after it, the path change (``distance`` units) of the
+    accepted step, the step α (0: none accepted) and the line-search tries."""
+
+    iteration: int
+    expected_cost: float
+    path_change: float
+    step: float
+    tries: int
+
+
+@dataclass(frozen=True, eq=False)
+class ILQGResult:
+    """policy: gains L (N-1, m, n), K (N-1, n, p), feedforward l (N-1, m) (zero after a full
+    step), ``policy.problem`` its design model (a copy of ``design_problem``, the
+    ``linearize`` result it was solved on); problem: the plant linearized along the policy's
+    own noise-free path ``x_path`` (N, n), ``u_path`` (N-1, m); expected_cost: the policy's
+    on ``problem``; history: one :class:`ILQGIteration` per iteration (0: the first solve);
+    message: why it stopped."""
+
+    policy: FiniteHorizonPolicy
+    design_problem: LQGProblem
+    problem: LQGProblem
+    x_path: np.ndarray
+    u_path: np.ndarray
+    expected_cost: float
+    iterations: int
+    converged: bool
+    history: tuple
+    message: str
+
+    def report(self) -> str:
+        """A table of the iterations and the verdict."""
+        lines = ["iteration  expected cost  path change  step      tries"]
+        for h in self.history:
+            lines.append(f"{h.iteration:9d}  {h.expected_cost:13.6g}  {h.path_change:11.3g}  {h.step:<8.4g}  {h.tries:5d}")
+        lines.append(("converged: " if self.converged else "NOT converged: ") + self.message)
+        return "\n".join(lines)
+
+
+def solve(problem: LQGProblem) -> FiniteHorizonPolicy:
+    """:func:`~mjofc.controllers.lqg.solve_finite_horizon` of an :class:`LQGProblem`."""
+    p = problem
+    return solve_finite_horizon(p.A, p.B, p.H, p.Q, p.R, p.x1, p.S1, C=tuple(p.C), D=tuple(p.D),
+                                process_cov=p.process_cov, sensor_cov=p.sensor_cov, internal_cov=p.internal_cov)
+
+
+def expected_cost(policy: LinearPolicy, problem: LQGProblem) -> float:
+    """The exact expected cost of ``policy``'s gains and feedforward on ``problem``, the
+    estimator's internal model being ``problem`` too (:func:`~mjofc.controllers.linear_sim.moments`)."""
+    on = LinearPolicy(L=policy.L, K=policy.K, problem=problem, l=policy.l)
+    return moments(on).expected_cost
+
+
+def _max_norm(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.linalg.norm(a - b, axis=-1)))
+
+
+def plain_passes(linearize: Callable, x_path, u_path, passes: int, *, solve_fn=None) -> list:
+    """The plain relinearization, for comparison: ``passes`` times, solve the problem
+    linearized along the nominal path and take the linear model's noise-free mean path
+    (``policy.x_mean`` and its commands) as the next nominal. Returns the ``passes + 1``
+    policies (the first solved on the starting path)."""
+    solve_fn = solve if solve_fn is None else solve_fn
+    policies = [solve_fn(linearize(np.asarray(x_path, float), np.asarray(u_path, float)))]
+    for _ in range(positive_int("passes", passes) if passes else 0):
+        pol = policies[-1]
+        u = -np.einsum("tmn,tn->tm", pol.L, pol.x_mean[:-1]) + pol.l
+        policies.append(solve_fn(linearize(pol.x_mean, u)))
+    return policies
+
+
+def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=None, distance=None,
+         max_iter: int = 30, path_tol: float = 1e-4, cost_tol: float = 1e-6, min_step: float = 2.0 ** -8,
+         on_fail: str = "warn", verbose: bool = False) -> ILQGResult:
+    """Iterative LQG with a line search on the expected cost (module docstring).
+
+    ``linearize(x_path (N, n), u_path (N-1, m)) -> LQGProblem``: the plant's dynamics and cost
+    linearized along a path, in fixed coordinates (a constant state carries the affine parts;
+    its cost terms evaluated at the path are the true cost there). ``rollout(policy) ->
+    (x_path, u_path)``: the policy's noise-free run on the plant, u = -L x + l on the true
+    state. ``x_path``, ``u_path``: the starting nominal (e.g. the start state held, zero
+    commands). ``solve_fn(problem) -> policy`` (default :func:`solve`); ``distance(x_a, x_b)
+    -> float``: the path change (default: the largest Euclidean distance over time of the
+    states); ``path_tol`` in its units, ``cost_tol`` relative; ``min_step``: the smallest α
+    tried. ``on_fail``: "warn" (an :class:`ILQGWarning`), "raise" (``ConvergenceError``, the
+    last policy as ``.policy``, the :class:`ILQGResult` as ``.result``) or "return" (silently;
+    ``converged`` is False). ``verbose``: print each iteration. Returns an :class:`ILQGResult`.
+    """
+    if on_fail not in ("warn", "raise", "return"):
+        raise ValueError(f"on_fail must be 'warn', 'raise' or 'return'; got {on_fail!r}")
+    max_iter = positive_int("max_iter", max_iter)
+    path_tol, cost_tol = positive_float("path_tol", path_tol), positive_float("cost_tol", cost_tol)
+    min_step = positive_float("min_step", min_step)
+    solve_fn = solve if solve_fn is None else solve_fn
+    distance = _max_norm if distance is None else distance
+    x0, u0 = np.asarray(x_path, float), np.asarray(u_path, float)
+
+    design = linearize(x0, u0)
+    policy = solve_fn(design)
+    x, u = rollout(policy)
+    P = linearize(x, u)
+    J = expected_cost(policy, P)
+    history = [ILQGIteration(0, J, distance(x, x0), 1.0, 1)]
+    _say(verbose, history[-1])
+    converged, message = False, f"max_iter = {max_iter} reached"
+    for it in range(1, max_iter + 1):
+        star = solve_fn(P)
+        keep = u + np.einsum("tmn,tn->tm", star.L, x[:-1])   # l that reproduces (x, u): α = 0
+        J0 = expected_cost(_with_feedforward(star, keep), P)
+        alpha, tries, step, full_change = 1.0, 0, None, float("nan")
+        while alpha >= min_step:
+            tries += 1
+            cand = star if alpha == 1.0 else _with_feedforward(star, (1.0 - alpha) * keep)
+            try:
+                xc, uc = rollout(cand)
+                Pc = linearize(xc, uc)
+                Jc = expected_cost(cand, Pc)
+            except (FloatingPointError, ValueError):  # the run diverged: a shorter step
+                alpha /= 2
+                continue
+            dpath = distance(xc, x)
+            full_change = dpath if alpha == 1.0 else full_change
+            fixed = alpha == 1.0 and dpath <= path_tol and abs(Jc - J) <= cost_tol * abs(J)
+            if fixed or (np.isfinite(Jc) and Jc < J0):
+                step = (cand, xc, uc, Pc, Jc, dpath)
+                break
+            alpha /= 2
+        if step is None:
+            history.append(ILQGIteration(it, J, 0.0, 0.0, tries))
+            _say(verbose, history[-1])
+            message = (f"no step down to {min_step:g} lowered the expected cost {J0:.6g} at iteration {it} "
+                       f"(the path is not a fixed point: a full step moves it by {full_change:.3g})")
+            break
+        cand, xc, uc, Pc, Jc, dpath = step
+        rel = abs(Jc - J) / max(abs(J), 1e-300)
+        policy, design, x, u, P, J = cand, P, xc, uc, Pc, Jc
+        history.append(ILQGIteration(it, J, dpath, alpha, tries))
+        _say(verbose, history[-1])
+        if alpha == 1.0 and dpath <= path_tol and rel <= cost_tol:
+            converged = True
+            message = (f"a full step changed the path by {dpath:.3g} <= path_tol {path_tol:g} and the cost by "
+                       f"{rel:.3g} <= cost_tol {cost_tol:g} (relative) at iteration {it}")
+            break
+    result = ILQGResult(policy=policy, design_problem=design, problem=P, x_path=x, u_path=u, expected_cost=J,
+                        iterations=len(history) - 1, converged=converged, history=tuple(history), message=message)
+    if not converged:
+        text = f"iterative LQG did not converge: {message}; the last accepted policy is returned"
+        if on_fail == "raise":
+            err = ConvergenceError(text, policy)
+            err.result = result
+            raise err
+        if on_fail == "warn":
+            warnings.warn(ILQGWarning(text), stacklevel=2)
+    return result
+
+
+def _with_feedforward(policy: FiniteHorizonPolicy, l: np.ndarray) -> FiniteHorizonPolicy:
+    """``policy`` with feedforward ``l`` (and its linear model's mean path for it)."""
+    return dataclasses.replace(policy, l=l, x_mean=mean_path(policy.problem, policy.L, l))
+
+
+def _say(verbose: bool, h: ILQGIteration) -> None:
+    if verbose:
+        print(f"iLQG {h.iteration:3d}: expected cost {h.expected_cost:.6g}, path change {h.path_change:.3g}, "
+              f"step {h.step:g} ({h.tries} tries)", flush=True)

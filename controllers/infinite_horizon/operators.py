@@ -1,0 +1,183 @@
+r"""The generalized Lyapunov operators of Li, Mazzoni, Song & Qian 2018 (eqs A.2, A.4–A.5, 2.12,
+2.13) and the mean-square stability test.
+
+With the extended state X = [x*; e], e = x* - x̂*, and u = -L x̂* = -L 𝐉 X, 𝐉 = [I, -I]::
+
+    dX = Ā X dt + Σ_i F̄_i X dβ_i + Σ_j Ȳ_j X dγ_j + Σ_s Z̄_s X dδ_s + Ḡ dω̄          (A.2)
+    Ā  = [[A* - B*L, B*L], [0, A* - K C*]],   F̄_i = [[F_i*, 0], [F_i*, 0]],
+    Ȳ_j = 𝐘_j (-L) 𝐉 with 𝐘_j = [Y_j*; Y_j*],  Z̄_s = -𝐄₂ K Z_s* 𝐄₁',
+    Ḡ Ḡ' = [[G*G*', G*G*'], [G*G*', G*G*' + K D*D*' K']]
+
+(𝐄₁ = [I; 0], 𝐄₂ = [0; I]; each modality has its own δ_s, so Z̄ is a *sum* over modalities).
+The steady second moment P = ⟨XX'⟩ solves the generalized Lyapunov equation 2.13
+``𝓛_P(P) + ḠḠ' = 0``, the multiplier S the adjoint equation 2.12 ``𝓛_P^†(S) + V = 0``, and
+J = tr(V P) with V = 𝐐 + 𝐉'L'RL𝐉, 𝐐 = blockdiag(Q*, U*) (A.4–A.5).
+
+Numerics: the generalized Lyapunov equations are solved exactly through the Kronecker-vectorized
+system vec(𝓛(P)) = 𝓚 vec(P), 𝓚 = I⊗Ā + Ā⊗I + Σ F̄⊗F̄ + Σ Ȳ⊗Ȳ + Σ Z̄⊗Z̄, restricted to symmetric
+P (the d(d+1)/2 unknowns of the lower triangle, d = 2N): a direct dense solve (300 unknowns for
+the single-joint arm, 666 for the point mass) — exact, with no convergence condition of its own
+(a Smith/Stein-type iteration would need the noise to be small). 𝓚's eigenvalues are the
+mean-square stability test (the closed loop is mean-square stable iff 𝓚 is Hurwitz; the
+eigenvalues of Ā alone are not enough when multiplicative noise is present), computed without
+the big eigenproblem through the equivalent spectral-radius test of :func:`mean_square_radius`.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+import scipy.linalg
+
+__all__ = ["NotMeanSquareStable", "lyapunov_operator", "generalized_lyapunov", "mean_square_radius",
+           "steady_state"]
+
+
+class NotMeanSquareStable(ValueError):
+    """The closed loop (noise terms included) is not mean-square stable for these gains."""
+
+
+def _cost_matrix(Qs: np.ndarray, Us: np.ndarray, R: np.ndarray):
+    """V(L) of eq A.4: blockdiag(Q*, U*) + 𝐉'L'RL𝐉, 𝐉 = [I, -I]."""
+    N = Qs.shape[0]
+    Jm = np.hstack([np.eye(N), -np.eye(N)])
+    Qbar = scipy.linalg.block_diag(Qs, Us)
+
+    def V(L):
+        return Qbar + Jm.T @ L.T @ R @ L @ Jm
+    return V
+
+
+def _bars(sys, K, L):
+    """Ā, the multiplicative-noise matrices of A.2 and ḠḠ' for gains K, L."""
+    N = sys["N"]
+    As, Bs, Cs, Ds, Gs = sys["A_star"], sys["B_star"], sys["C_star"], sys["D_star"], sys["G_star"]
+    I = np.eye(N)
+    J = np.hstack([I, -I])
+    Abar = np.block([[As - Bs @ L, Bs @ L], [np.zeros((N, N)), As - K @ Cs]])
+    mult = []
+    for Fi in sys["F_star"]:
+        mult.append(np.block([[Fi, np.zeros((N, N))], [Fi, np.zeros((N, N))]]))
+    for Yj in sys["Y_star"]:
+        mult.append(np.vstack([Yj, Yj]) @ (-L) @ J)
+    for Zs in sys["Z_star"]:
+        if np.any(Zs):
+            Zb = np.zeros((2 * N, 2 * N))
+            Zb[N:, :N] = -K @ Zs
+            mult.append(Zb)
+    GG = Gs @ Gs.T
+    GGbar = np.block([[GG, GG], [GG, GG + K @ Ds @ Ds.T @ K.T]])
+    return Abar, mult, GGbar
+
+
+def lyapunov_operator(Abar: np.ndarray, mult: Sequence[np.ndarray]) -> np.ndarray:
+    """𝓚 with vec(Ā P + P Ā' + Σ M P M') = 𝓚 vec(P) (column-major vec)."""
+    d = Abar.shape[0]
+    I = np.eye(d)
+    Kop = np.kron(I, Abar)
+    Kop += np.kron(Abar, I)
+    for M in mult:
+        Kop += np.kron(M, M)
+    return Kop
+
+
+_SYM_INDEX: dict = {}
+
+
+def _sym_index(d: int):
+    """Index maps between vec (column-major, d²) and vech (lower triangle, d(d+1)/2)."""
+    if d not in _SYM_INDEX:
+        i, j = np.tril_indices(d)
+        lower = j * d + i          # vec position of (i, j), i >= j
+        upper = i * d + j          # vec position of (j, i)
+        _SYM_INDEX[d] = (i, j, lower, upper)
+    return _SYM_INDEX[d]
+
+
+def _solve_symmetric(Kop: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """The symmetric X with 𝓚 vec(X) + vec(Q) = 0, on the d(d+1)/2 unknowns of its lower triangle."""
+    d = Q.shape[0]
+    i, j, lower, upper = _sym_index(d)
+    off = i != j
+    rows = Kop[lower]
+    Ksym = rows[:, lower].copy()            # the lower-triangle equations ...
+    Ksym[:, off] += rows[:, upper[off]]     # ... with X_ji = X_ij folded into the columns
+    x = np.linalg.solve(Ksym, -Q.reshape(-1, order="F")[lower])
+    X = np.zeros((d, d))
+    X[i, j] = x
+    X[j, i] = x
+    return X
+
+
+def generalized_lyapunov(Abar, mult, Q, *, transpose=False):
+    """The symmetric X with Ā X + X Ā' + Σ M X M' + Q = 0 (``transpose``: Ā' X + X Ā +
+    Σ M' X M + Q = 0), solved exactly as a linear system on the d(d+1)/2 unknowns of X's lower
+    triangle: the Kronecker operator 𝓚 restricted to symmetric matrices (vec X = 𝐃 vech X), a
+    dense LU of size 300 for the single-joint arm (d = 24) and 666 for the point mass (d = 36),
+    eight times cheaper than the full (d² × d²) system and without the convergence conditions
+    of an iteration.
+    """
+    Kop = lyapunov_operator(Abar, mult)
+    return _solve_symmetric(Kop.T if transpose else Kop, Q)
+
+
+def mean_square_radius(Abar, mult, *, iters: int = 300, tol: float = 1e-10) -> float:
+    """Mean-square stability margin: ρ < 1 iff the closed loop, noise terms included, is
+    mean-square stable (iff 𝓚 is Hurwitz).
+
+    For Ā Hurwitz, 𝓚 = 𝓛_Ā + Π with Π(X) = Σ M X M' positive; 𝓚 is Hurwitz iff the spectral
+    radius ρ of X ↦ -𝓛_Ā⁻¹(Π(X)) is below 1 (positive-operator theory, e.g. Damm 2004). ρ comes
+    from power iteration on PSD matrices, each step one Bartels–Stewart solve, so no (2N)² × (2N)²
+    eigenproblem is needed. Returns inf when Ā itself is not Hurwitz.
+    """
+    if np.linalg.eigvals(Abar).real.max() >= 0:
+        return float("inf")
+    if not mult:
+        return 0.0
+    d = Abar.shape[0]
+    X = np.eye(d) / np.sqrt(d)
+    rho = 0.0
+    for _ in range(iters):
+        Y = scipy.linalg.solve_continuous_lyapunov(Abar, -sum(M @ X @ M.T for M in mult))
+        Y = (Y + Y.T) / 2
+        nrm = np.linalg.norm(Y)
+        if nrm == 0:
+            return 0.0
+        new = float(nrm / np.linalg.norm(X))
+        X = Y / nrm
+        if abs(new - rho) < tol * max(new, 1e-300):
+            return new
+        rho = new
+    return rho
+
+
+def steady_state(sys, K, L, V_blocks, *, check: str = "fast"):
+    """(P, S, cost, λ) for gains K, L: eqs 2.13 and 2.12.
+
+    ``check="full"``: λ is the mean-square radius (:func:`mean_square_radius`; the exact
+    mean-square stability test) and λ >= 1 raises :class:`NotMeanSquareStable`; ``"fast"`` (inside the
+    iteration) refuses a P that is not positive semi-definite or a non-positive cost, which a
+    non-stable loop produces (λ = nan then).
+    """
+    Abar, mult, GGbar = _bars(sys, K, L)
+    lam = float("nan")
+    if check == "full":
+        lam = mean_square_radius(Abar, mult)
+        if lam >= 1:
+            raise NotMeanSquareStable(
+                f"the closed loop is not mean-square stable (mean-square radius {lam:.3g} >= 1: the "
+                "generalized Lyapunov operator, noise terms included, is not Hurwitz); the plant may "
+                "not be stabilizable or detectable with this noise, or the multiplicative noise is too large")
+    try:
+        Kop = lyapunov_operator(Abar, mult)   # one operator for eq 2.13 and its adjoint, eq 2.12
+        P = _solve_symmetric(Kop, GGbar)
+        V = V_blocks(L)
+        S = _solve_symmetric(Kop.T, V)
+    except (np.linalg.LinAlgError, ValueError, scipy.linalg.LinAlgError):
+        raise NotMeanSquareStable("the generalized Lyapunov equation has no solution for these gains") from None
+    cost = float(np.trace(V @ P))
+    scale = max(np.abs(P).max(), 1e-300)
+    if not np.isfinite(cost) or cost <= 0 or np.linalg.eigvalsh(P).min() < -1e-8 * scale:
+        raise NotMeanSquareStable("the gains give no positive semi-definite steady state (not mean-square stable)")
+    return P, S, cost, lam

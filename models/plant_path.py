@@ -1,0 +1,118 @@
+"""A MuJoCo plant seen by the iterative LQG driver (:func:`mjofc.controllers.ilqg.ilqg`): the
+noise-free run of a policy (:func:`rollout`), the hand path of a state path (:func:`site_path`)
+and the LQG problem linearized along a path (:class:`PathLinearizer`).
+
+Paths are in the coordinates of an :class:`~mjofc.models.lqg_model.LQGModel` (deviations from
+its operating point ``lqg.lin``; the constant state is 1), as the driver and the closed loop
+use them.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+from ..controllers.lqg import LQGProblem
+from .lqg_model import LQGModel, along_path, linearize_along
+from .naming import site_id
+
+__all__ = ["rollout", "site_path", "PathLinearizer", "rest_path"]
+
+
+def rest_path(lqg: LQGModel, N: int, x1=None) -> tuple[np.ndarray, np.ndarray]:
+    """The starting nominal of the driver: ``x1`` (default ``lqg.x0``) held for N time points,
+    zero commands; linearizing along it is linearizing at the operating point."""
+    x1 = lqg.x0 if x1 is None else np.asarray(x1, float)
+    return np.tile(x1, (N, 1)), np.zeros((N - 1, lqg.m))
+
+
+def rollout(lqg: LQGModel, model: mujoco.MjModel, policy, x1=None) -> tuple[np.ndarray, np.ndarray]:
+    """The noise-free run of ``policy`` (L (N-1, m, n), l) on ``model`` with full state
+    feedback u[t] = -L[t] x[t] + l[t]: returns x (N, n) in ``lqg``'s coordinates and u (N-1, m).
+
+    The plant's part of x comes from ``mj_step`` (MuJoCo's qpos, qvel, act); the other blocks
+    (muscle stage, constant, targets, sensory delay states) follow ``lqg``'s rows for them,
+    which are exact: they are linear in the state (the delay states are driven by joint and
+    actuator sensors, which :func:`~mjofc.models.lqg_model.along_path` requires to be linear).
+    ``x1``: the start state (default the policy's problem's ``x1``). Raises
+    ``FloatingPointError`` when the run becomes non-finite.
+    """
+    L = np.asarray(policy.L, float)
+    l = np.zeros(L.shape[:2]) if getattr(policy, "l", None) is None else np.asarray(policy.l, float)
+    N = L.shape[0] + 1
+    x = np.empty((N, lqg.n))
+    u = np.empty((N - 1, lqg.m))
+    x[0] = policy.problem.x1 if x1 is None else x1
+    lin, b = lqg.lin, lqg.blocks
+    P = b["plant"]
+    other = np.ones(lqg.n, bool)
+    other[P] = False
+    data = mujoco.MjData(model)
+    data.qpos[:] = lin.qpos0 + x[0, b["qpos"]]
+    data.qvel[:] = lin.qvel0 + x[0, b["qvel"]]
+    data.act[:] = lin.act0 + x[0, b["act"]]
+    M = b.get("muscle")
+    with np.errstate(over="ignore", invalid="ignore"):
+        for t in range(N - 1):
+            u[t] = -L[t] @ x[t] + l[t]
+            A = lqg.A[t] if lqg.A.ndim == 3 else lqg.A
+            x[t + 1, other] = A[other] @ x[t] + lqg.B[other] @ u[t]
+            data.ctrl[:] = lin.ctrl0 + (x[t, M] if M is not None else u[t])
+            mujoco.mj_step(model, data)
+            x[t + 1, b["qpos"]] = data.qpos - lin.qpos0
+            x[t + 1, b["qvel"]] = data.qvel - lin.qvel0
+            x[t + 1, b["act"]] = data.act - lin.act0
+            if not np.isfinite(x[t + 1]).all() or not abs(data.time - (t + 1) * model.opt.timestep) < 0.5 * model.opt.timestep:
+                raise FloatingPointError(f"the noise-free run diverged at step {t + 1}")
+    return x, u
+
+
+def site_path(lqg: LQGModel, model: mujoco.MjModel, x_path, site: str) -> np.ndarray:
+    """World positions (N, 3) of ``site`` along the state path ``x_path`` (N, n) (forward
+    kinematics of each posture)."""
+    sid = site_id(model, site)
+    data = mujoco.MjData(model)
+    q = lqg.blocks["qpos"]
+    out = np.empty((len(x_path), 3))
+    for t, xt in enumerate(np.asarray(x_path, float)):
+        data.qpos[:] = lqg.lin.qpos0 + xt[q]
+        mujoco.mj_kinematics(model, data)
+        out[t] = data.site_xpos[sid]
+    return out
+
+
+class PathLinearizer:
+    """``linearize(x_path, u_path) -> LQGProblem`` for the driver: the dynamics of ``lqg``
+    re-linearized along the path (:func:`~mjofc.models.lqg_model.along_path`, each state
+    linearized once by :func:`~mjofc.models.lqg_model.linearize_along`), the cost
+    ``cost(x_path, lins) -> Q (N, n, n)`` stated along it, effort ``R`` and the estimator's
+    design noise ``process_cov``. :meth:`model_of` gives the :class:`LQGModel` of a problem it
+    made (the internal model to run its policy with)."""
+
+    def __init__(self, lqg: LQGModel, model: mujoco.MjModel, cost: Callable, R, *, process_cov=None):
+        if lqg.time_varying:
+            raise ValueError("PathLinearizer needs the stationary LQG model (from assemble)")
+        self.lqg, self.model, self.cost, self.R, self.process_cov = lqg, model, cost, R, process_cov
+        self._models: dict[int, tuple[LQGProblem, LQGModel]] = {}
+
+    def __call__(self, x_path, u_path) -> LQGProblem:
+        x_path, u_path = np.asarray(x_path, float), np.asarray(u_path, float)
+        lins = linearize_along(self.lqg, self.model, x_path, u_path)
+        tv = along_path(self.lqg, self.model, x_path, u_path, lins=lins[:-1])
+        problem = tv.problem(self.cost(x_path, lins), self.R, process_cov=self.process_cov)
+        self._models[id(problem)] = (problem, tv)  # the problem kept alive: its id stays its own
+        return problem
+
+    def model_of(self, problem: LQGProblem) -> LQGModel:
+        """The time-varying :class:`LQGModel` of ``problem`` (one this object returned)."""
+        try:
+            return self._models[id(problem)][1]
+        except KeyError:
+            raise ValueError("this problem was not made by this PathLinearizer") from None
+
+    def forget(self, keep=()) -> None:
+        """Drop the models of every problem except those in ``keep`` (memory)."""
+        ids = {id(p) for p in keep}
+        self._models = {k: v for k, v in self._models.items() if k in ids}

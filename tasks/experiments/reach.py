@@ -1,0 +1,232 @@
+"""A point-to-point reach for any plant, with its costs stated in task space and solved by
+iterative LQG (:func:`mjofc.controllers.ilqg.ilqg`) along the mean path.
+
+The plant is a registered one or an MJCF file (:func:`mjofc.models.load`, which adds the
+sensors and muscle filters a plant from elsewhere lacks); its hand is the site ``site``. The
+hand starts where the keyframe ``"start"`` puts it, p0, and should end in a bar-shaped target
+at g = p0 + ``target`` (m; 2-D offsets lie in the x-y plane): half-widths ``target_size`` =
+(along, across) along the direction of motion and across it (to its right, seen from above,
+and the third axis).
+
+Cost (dimensionless; every weight below is relative to the target term):
+
+* **target**: the mean over the last ``hold`` s of Σ_k ((p - g)·e_k / h_k)², e_k the target's
+  axes and h_k its half-widths: a hand held on the target's edge along one axis costs 1. The
+  position weight along an axis is 1/h_k² (m⁻²), so a wide target tolerates lateral error;
+* **stop** (s²/m²): ``stop`` × the mean of |v|² over the hold (v the hand's velocity): with
+  the default 100, 0.1 m/s costs as much as the target's edge;
+* **posture** (rad⁻², m⁻² for slide joints): ``posture`` × the mean over the movement of
+  |q - q_start|² (for redundant arms, whose null space the task terms leave free);
+* **effort** ((N·m)⁻² s⁻¹, N⁻² s⁻¹ for slide joints): ``effort`` × ∫|u|² dt, u the commanded
+  actuator forces: with the default 1e-3, commanding 10 N·m on one joint for 0.1 s costs as
+  much as the target's edge (a 10-cm reach in 0.5 s on the two-link arm needs peaks of about
+  2 N·m and costs about 0.003).
+
+The hand's position and velocity are nonlinear in the joint state; the cost uses their
+Gauss–Newton quadratic along the nominal path (:func:`mjofc.models.lqg_model.quantity_along_path`),
+the dynamics their linearization along it (:func:`mjofc.models.lqg_model.along_path`), and the
+driver iterates both until the path is a fixed point (``relinearize``: its largest number of
+iterations; 0 solves the start-posture model once).
+
+Senses: proprioception of every joint's angle and velocity and every actuator's force with
+s.d. ``sensor_noise`` × (0.005 rad, 0.05 rad/s, 0.5 N·m) (the two-link reach's defaults) and an
+extra delay of ``delay`` s (a hard shift, rounded to time steps). Motor noise: ``motor_noise``
+× the command, per actuator (Todorov & Jordan 2002). The estimator is designed with a process
+noise of ``model_noise`` rad/s per step on the joint velocities (unmodelled dynamics: force
+fields, pulses), so it follows the senses rather than its forward model alone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ... import models
+from ...controllers._checks import real_number
+from ...controllers.ilqg import ILQGResult, ilqg, solve
+from ...models.adapt import PlantAdaptedWarning, is_plant_file
+from ...models.linearize import linearize
+from ...models.lqg_model import assemble, quantity_along_path
+from ...models.plant_path import PathLinearizer, rest_path, rollout, site_path
+from ...models.sensors import MotorNoise, SensorModel
+from .reaching import Reach, _hold_steps, _n_points, _steps
+
+__all__ = ["TaskReach", "build", "DEFAULTS", "WEIGHT_UNITS", "SENSOR_SD", "lateral"]
+
+#: s.d. of the senses at ``sensor_noise=1``: joint angle (rad), velocity (rad/s), actuator force (N·m).
+SENSOR_SD = (0.005, 0.05, 0.5)
+
+DEFAULTS = dict(site="hand", target=(0.0, 0.1), duration=0.5, hold=0.1, target_size=(0.01, 0.01),
+                posture=0.0, stop=100.0, effort=1e-3, motor_noise=0.2, sensor_noise=1.0, delay=0.02,
+                model_noise=0.2, relinearize=30)
+
+#: The unit and scale of every weight (module docstring), shown by ``mjofc list``.
+WEIGHT_UNITS = {
+    "target_size": "(along, across) half-widths, m; position weight 1/h² (m⁻²): the target's edge costs 1",
+    "stop": "s²/m² on the mean squared hand speed over the hold; 100: 0.1 m/s costs 1",
+    "posture": "rad⁻² on the mean squared joint deviation from the start posture",
+    "effort": "(N·m)⁻² s⁻¹ on ∫|u|² dt; 1e-3: 10 N·m for 0.1 s costs 1",
+}
+
+
+@dataclass(frozen=True, eq=False)
+class TaskReach(Reach):
+    """:class:`~mjofc.tasks.experiments.reaching.Reach` (``start``, ``target``: the hand's world
+    positions (3,), m) with: site (the hand), axes (3, 3) the target's unit axes as rows
+    (along the motion, to its right, the third), half_widths (3,) m, plan (N, 3) the planned
+    mean hand path (the policy's linear model), ilqg (the driver's :class:`ILQGResult`, None
+    with ``relinearize=0``), notes (what :func:`mjofc.models.load` changed in the plant),
+    weights (the cost weights used)."""
+
+    site: str = "hand"
+    axes: np.ndarray = None
+    half_widths: np.ndarray = None
+    plan: np.ndarray = None
+    ilqg: ILQGResult | None = None
+    notes: tuple = ()
+    weights: dict = None
+
+
+def _axes(offset: np.ndarray) -> np.ndarray:
+    """Rows: the direction of motion, its right (d × z; x when the motion is vertical), the third."""
+    n = np.linalg.norm(offset)
+    along = offset / n if n > 0 else np.array([0.0, 1.0, 0.0])
+    right = np.cross(along, [0.0, 0.0, 1.0])
+    right = right / np.linalg.norm(right) if np.linalg.norm(right) > 1e-9 else np.array([1.0, 0.0, 0.0])
+    return np.array([along, right, np.cross(right, along)])
+
+
+def _load(plant, site: str):
+    """The compiled plant and what loading it changed; refuses a plant that breaks a convention."""
+    if not isinstance(plant, str) and not is_plant_file(plant):
+        raise ValueError(f"plant must be a registered plant name ({', '.join(models.names())}) or the path of an "
+                         f"MJCF file; got {plant!r}")
+    file = is_plant_file(plant) and plant not in models.names()
+    notes = ()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PlantAdaptedWarning)
+        model = models.load(plant, site=site) if file else models.load(plant)
+    for w in caught:
+        if issubclass(w.category, PlantAdaptedWarning):
+            notes = tuple(str(w.message).split(": ", 1)[-1].split("; "))
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    problems = models.check(model, site)
+    if problems:
+        raise ValueError(f"plant {plant!r} breaks mjofc's conventions: " + "; ".join(problems))
+    return model, notes
+
+
+def build(plant="two_link_arm", **options) -> TaskReach:
+    """Build and solve the reach (module docstring); ``options`` and their defaults:
+    :data:`DEFAULTS`. Raises ``ValueError`` naming a bad option or the plant's problems;
+    warns (:class:`~mjofc.controllers.ilqg.ILQGWarning`) when the driver does not converge."""
+    unknown = [k for k in options if k not in DEFAULTS]
+    if unknown:
+        raise ValueError(f"unknown reach option {unknown[0]!r}; options: plant, {', '.join(DEFAULTS)}")
+    o = {**DEFAULTS, **options}
+    site = o["site"]
+    if not isinstance(site, str):
+        raise ValueError(f"site must be a site name (str); got {site!r}")
+    offset = _offset(o["target"])
+    h = _pair("target_size", o["target_size"])
+    duration = real_number("duration", o["duration"], positive=True, unit="s")
+    hold = real_number("hold", o["hold"], positive=True, unit="s")
+    w = {k: real_number(k, o[k], minimum=0) for k in ("posture", "stop")}
+    w["effort"] = real_number("effort", o["effort"], positive=True, unit="(N·m)⁻² s⁻¹")
+    motor_noise = real_number("motor_noise", o["motor_noise"], minimum=0, unit="a fraction of the command")
+    sensor_noise = real_number("sensor_noise", o["sensor_noise"], minimum=0, unit="a multiple of SENSOR_SD")
+    delay = real_number("delay", o["delay"], minimum=0, unit="s")
+    model_noise = real_number("model_noise", o["model_noise"], minimum=0, unit="rad/s per step")
+    passes = _steps("relinearize", o["relinearize"], "iterations of iterative LQG")
+
+    model, notes = _load(plant, site)
+    lin = linearize(model, "start")
+    dt = lin.dt
+    N, n_hold = _n_points(duration, dt), _hold_steps(hold, dt)
+    if n_hold > N - 1:
+        raise ValueError(f"hold ({hold:g} s) must be shorter than the duration ({duration:g} s)")
+    joints, acts = models.joint_names(model), models.actuator_names(model)
+    names = tuple(f"q_{j}" for j in joints) + tuple(f"dq_{j}" for j in joints) + tuple(f"force_{a}" for a in acts)
+    sd = sensor_noise * np.concatenate([np.full(len(joints), SENSOR_SD[0]), np.full(len(joints), SENSOR_SD[1]),
+                                        np.full(len(acts), SENSOR_SD[2])])
+    sensors = SensorModel(names, sd, delay_steps=int(round(delay / dt)), name="proprio")
+    lqg0 = assemble(model, lin, sensors, motor_noise=MotorNoise(motor_noise))
+    start = lin.s0[models.sensor_slice(model, f"{site}_pos")].copy()
+    goal = start + offset
+    axes = _axes(offset)
+    half = np.array([h[0], h[1], h[1]])
+    c = lqg0.blocks["const"].start
+    weight_hold = np.zeros(N)
+    weight_hold[-n_hold:] = 1.0 / n_hold
+    qb = lqg0.blocks["qpos"]
+
+    def cost(x_path, lins):
+        """Q (N, n, n): the task-space cost linearized along ``x_path`` (module docstring)."""
+        Ep = quantity_along_path(lqg0, model, x_path, f"{site}_pos", lins=lins)
+        Ep[:, :, c] -= goal
+        Et = np.einsum("kd,tdn->tkn", axes / half[:, None], Ep)
+        Ev = quantity_along_path(lqg0, model, x_path, f"{site}_vel", lins=lins)
+        Q = weight_hold[:, None, None] * (np.einsum("tki,tkj->tij", Et, Et)
+                                          + w["stop"] * np.einsum("tki,tkj->tij", Ev, Ev))
+        if w["posture"]:
+            Q[:, qb, qb] += w["posture"] / N * np.eye(qb.stop - qb.start)
+        return Q
+
+    R = w["effort"] * dt * np.eye(model.nu)
+    W = np.zeros((lqg0.n, lqg0.n))
+    W[lqg0.blocks["qvel"], lqg0.blocks["qvel"]] = model_noise ** 2 * np.eye(model.nv)
+    linearizer = PathLinearizer(lqg0, model, cost, R)  # the plant's own noise: what the driver's merit counts
+
+    def design(problem):  # the estimator designed with the extra process noise W
+        return solve(dataclasses.replace(problem, process_cov=W))
+
+    x0, u0 = rest_path(lqg0, N)
+    result = None
+    if passes == 0:
+        problem = linearizer(x0, u0)
+        policy = design(problem)
+    else:
+        def hand_change(xa, xb):
+            return float(np.max(np.linalg.norm(site_path(lqg0, model, xa, site) - site_path(lqg0, model, xb, site),
+                                               axis=1)))
+
+        result = ilqg(linearizer, lambda pol: rollout(lqg0, model, pol), x0, u0, solve_fn=design,
+                      distance=hand_change, max_iter=passes, path_tol=1e-5, cost_tol=1e-6)
+        problem, policy = result.design_problem, result.policy
+    lqg = linearizer.model_of(problem)
+    linearizer.forget()
+    plan = site_path(lqg0, model, policy.x_mean, site)
+    q_end = lin.qpos0 + policy.x_mean[-1, qb]
+    return TaskReach(model=model, lqg=lqg, policy=policy, start=start, target=goal, q_target=q_end,
+                     world_targets=goal[None], site=site, axes=axes, half_widths=half, plan=plan, ilqg=result,
+                     notes=notes, weights=dict(w, target_size=tuple(h)))
+
+
+def lateral(reach: TaskReach, path) -> np.ndarray:
+    """Signed lateral position (m, to the right of the motion) of hand path(s) ``path`` (..., 3)
+    relative to the straight line from the start to the target."""
+    return (np.asarray(path, float) - reach.start) @ reach.axes[1]
+
+
+def _offset(value) -> np.ndarray:
+    try:
+        v = np.asarray(value, float)
+    except (TypeError, ValueError):
+        v = None
+    if v is None or v.shape not in ((2,), (3,)) or not np.isfinite(v).all():
+        raise ValueError(f"target must be the hand's offset from its start, 2 or 3 finite numbers (m); got {value!r}")
+    return np.concatenate([v, np.zeros(3 - len(v))])
+
+
+def _pair(name: str, value) -> tuple[float, float]:
+    try:
+        v = np.asarray(value, float)
+    except (TypeError, ValueError):
+        v = None
+    if v is None or v.shape != (2,) or not np.isfinite(v).all() or not np.all(v > 0):
+        raise ValueError(f"{name} must be (along, across) half-widths > 0 in m; got {value!r}")
+    return float(v[0]), float(v[1])
