@@ -21,13 +21,15 @@ from it, and the next linearization undoes the jump.
    (:func:`mjofc.controllers.linear_sim.moments`, whose cost terms are the true cost at the
    run's own path) is compared with that of α = 0 (the new gains on the old path); the first
    α that lowers it is taken (the backtracking of Tassa et al. 2012, §II-F, without their
-   expected-reduction ratio). For α small enough the step stays where the linearization is
+   expected-reduction ratio; after a rejected α the next is the minimizer of the parabola
+   through the measure there and the model's slope at 0, within [0.1, 0.5] α). For α small enough the step stays where the linearization is
    accurate and the cost falls unless the path is already stationary, so each iteration makes
    progress;
 3. converged when a full step (α = 1) changes the path by at most ``path_tol`` (``distance``,
-   e.g. metres of hand path) and the expected cost by at most ``cost_tol`` (relative): the
-   path is then a fixed point of the relinearization and the policy is the LQG optimum of
-   the plant linearized along it.
+   e.g. metres of hand path) and the expected cost by at most ``cost_tol`` (relative to the
+   new gains on the old path): the path is then a fixed point of the relinearization and the
+   policy is the LQG optimum of the plant linearized along it. A path that no step improves
+   and that a full step moves by at most ``path_tol`` is stationary: converged too.
 
 It reports every iteration (:class:`ILQGIteration`: expected cost, path change, step α,
 line-search tries) and warns (:class:`ILQGWarning`) or raises
@@ -45,10 +47,10 @@ from typing import Callable
 import numpy as np
 
 from ._checks import positive_float, positive_int
-from .linear_sim import moments
+from .linear_sim import moments, realized_cost
 from .lqg import ConvergenceError, FiniteHorizonPolicy, LinearPolicy, LQGProblem, mean_path, solve_finite_horizon
 
-__all__ = ["ILQGIteration", "ILQGResult", "ILQGWarning", "ilqg", "plain_passes", "solve", "expected_cost"]
+__all__ = ["ILQGIteration", "ILQGResult", "ILQGWarning", "ilqg", "plain_passes", "solve", "expected_cost", "merit"]
 
 
 class ILQGWarning(UserWarning):
@@ -110,6 +112,23 @@ def expected_cost(policy: LinearPolicy, problem: LQGProblem) -> float:
     return moments(on).expected_cost
 
 
+def merit(policy: LinearPolicy, model: LQGProblem, x_run, u_run, run: LQGProblem) -> float:
+    """The line search's measure of a candidate ``policy``: its exact expected cost predicted on
+    ``model`` (the linearization it was solved on), with the mean-path part of that prediction
+    replaced by the true cost of the plant's noise-free run ``x_run`` (N, n), ``u_run``
+    (N-1, m) — its cost terms from ``run``, the problem linearized along that run, which are
+    exact at the run. The variance part stays the model's: the Gauss–Newton step ignores how the
+    path changes the Jacobians that carry the noise, and a measure that did not would disagree
+    with the fixed point the iteration converges to. On the run the policy came from (α = 0)
+    it is the model's expected cost itself."""
+    mom = moments(LinearPolicy(L=policy.L, K=policy.K, problem=model, l=policy.l))
+    n = model.n
+    m, um = mom.mean[:, :n], mom.u_mean
+    predicted_mean = realized_cost(m[None], um[None], model.Q, model.R)[0]
+    actual_mean = realized_cost(np.asarray(x_run, float)[None], np.asarray(u_run, float)[None], run.Q, run.R)[0]
+    return float(mom.expected_cost - predicted_mean + actual_mean)
+
+
 def _max_norm(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.linalg.norm(a - b, axis=-1)))
 
@@ -158,7 +177,7 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
     policy = solve_fn(design)
     x, u = rollout(policy)
     P = linearize(x, u)
-    J = expected_cost(policy, P)
+    J = merit(policy, design, x, u, P)
     history = [ILQGIteration(0, J, distance(x, x0), 1.0, 1)]
     _say(verbose, history[-1])
     converged, message = False, f"max_iter = {max_iter} reached"
@@ -166,6 +185,7 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
         star = solve_fn(P)
         keep = u + np.einsum("tmn,tn->tm", star.L, x[:-1])   # l that reproduces (x, u): α = 0
         J0 = expected_cost(_with_feedforward(star, keep), P)
+        drop = max(J0 - expected_cost(star, P), 0.0)  # the model's decrease for a full step
         alpha, tries, step, full_change = 1.0, 0, None, float("nan")
         while alpha >= min_step:
             tries += 1
@@ -173,25 +193,30 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
             try:
                 xc, uc = rollout(cand)
                 Pc = linearize(xc, uc)
-                Jc = expected_cost(cand, Pc)
+                Jc = merit(cand, P, xc, uc, Pc)
             except (FloatingPointError, ValueError):  # the run diverged: a shorter step
-                alpha /= 2
+                alpha *= 0.25
                 continue
             dpath = distance(xc, x)
             full_change = dpath if alpha == 1.0 else full_change
-            fixed = alpha == 1.0 and dpath <= path_tol and abs(Jc - J) <= cost_tol * abs(J)
+            fixed = alpha == 1.0 and dpath <= path_tol and abs(Jc - J0) <= cost_tol * abs(J0)
             if fixed or (np.isfinite(Jc) and Jc < J0):
                 step = (cand, xc, uc, Pc, Jc, dpath)
                 break
-            alpha /= 2
+            alpha = _next_step(alpha, J0, drop, Jc)
         if step is None:
             history.append(ILQGIteration(it, J, 0.0, 0.0, tries))
             _say(verbose, history[-1])
+            if full_change <= path_tol:  # no lower cost nearby, and the path has stopped moving
+                converged = True
+                message = (f"the path is stationary at iteration {it}: a full step moves it by {full_change:.3g} <= "
+                           f"path_tol {path_tol:g}, and no step lowers the expected cost {J0:.6g}")
+                break
             message = (f"no step down to {min_step:g} lowered the expected cost {J0:.6g} at iteration {it} "
                        f"(the path is not a fixed point: a full step moves it by {full_change:.3g})")
             break
         cand, xc, uc, Pc, Jc, dpath = step
-        rel = abs(Jc - J) / max(abs(J), 1e-300)
+        rel = abs(Jc - J0) / max(abs(J0), 1e-300)
         policy, design, x, u, P, J = cand, P, xc, uc, Pc, Jc
         history.append(ILQGIteration(it, J, dpath, alpha, tries))
         _say(verbose, history[-1])
@@ -211,6 +236,16 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
         if on_fail == "warn":
             warnings.warn(ILQGWarning(text), stacklevel=2)
     return result
+
+
+def _next_step(alpha: float, J0: float, drop: float, J: float) -> float:
+    """The next α after a rejected one: the minimizer of the parabola M(a) = J0 - 2·drop·a + b a²
+    through the measure J at ``alpha`` (its slope at 0 the model's, the model's cost being
+    J0 - drop (2a - a²)), kept within [0.1, 0.5] × ``alpha`` (safeguarded quadratic
+    interpolation, Nocedal & Wright 2006, §3.5)."""
+    b = (J - J0 + 2.0 * drop * alpha) / alpha ** 2 if np.isfinite(J) else np.inf
+    trial = drop / b if b > 0 and drop > 0 else 0.5 * alpha
+    return float(min(max(trial, 0.1 * alpha), 0.5 * alpha))
 
 
 def _with_feedforward(policy: FiniteHorizonPolicy, l: np.ndarray) -> FiniteHorizonPolicy:

@@ -88,7 +88,8 @@ def _list_tasks() -> None:
     names = registry.names()
     width = max([len("name")] + [len(n) for n in names])
     print()
-    print("Tasks (mjofc run TASK [--opt NAME=VALUE ...] [--seed S]):")
+    print("Tasks (mjofc run TASK):")
+    print("  (each option as --opt NAME=VALUE; the trials' random seed as --seed S)")
     for name in names:
         task = registry.get(name)
         print(f"  {name:<{width}}  {task.title}".rstrip())

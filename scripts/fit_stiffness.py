@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..controllers.errors import BadInput
+
 __all__ = ["COLUMNS", "add_parser", "load_velocity_csv", "run"]
 
 COLUMNS = ("time_s", "lateral_velocity_m_s")
@@ -94,33 +96,58 @@ def load_velocity_csv(path) -> tuple[np.ndarray, np.ndarray]:
     """Read ``time_s`` and ``lateral_velocity_m_s`` from a CSV file; (time (n,), velocity (n,)).
 
     Empty cells and ``nan`` become NaN (refused later by the fit's checks, which name the
-    column); ``ValueError`` for a file without header, missing columns or non-numeric cells;
+    column); :class:`~mjofc.controllers.errors.BadInput` (a ValueError) naming the file for a
+    file without header, missing or repeated columns, a repeated header row, non-numeric cells,
+    a cell too long for a CSV reader, text that is not UTF-8 or a file that cannot be read;
     ``FileNotFoundError`` when the file does not exist.
     """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"data file {str(path)!r} does not exist or is not a file")
-    with open(path, newline="", encoding="utf-8-sig") as f:
-        reader = csv.DictReader(f)
-        header = [h.strip() for h in (reader.fieldnames or [])]
-        if not header:
-            raise ValueError(f"{path.name}: no header row; expected the columns {','.join(COLUMNS)}")
-        reader.fieldnames = header
-        missing = [c for c in COLUMNS if c not in header]
-        if missing:
-            raise ValueError(f"{path.name}: missing column(s) {', '.join(missing)}; expected "
-                             f"{','.join(COLUMNS)}, found {','.join(header)}")
-        columns = {c: [] for c in COLUMNS}
-        for row_no, row in enumerate(reader, start=2):  # line 1 is the header
-            for c in COLUMNS:
-                cell = (row.get(c) or "").strip()
-                if cell == "":
-                    columns[c].append(np.nan)
-                    continue
-                try:
-                    columns[c].append(float(cell))
-                except ValueError:
-                    raise ValueError(f"{path.name}, line {row_no}, column {c}: {cell!r} is not a number") from None
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            return _read_columns(path, csv.reader(f))
+    except UnicodeDecodeError as exc:
+        raise BadInput(f"{path.name}: not UTF-8 text (byte {exc.start}: {exc.reason}); save the data file as "
+                       "UTF-8 CSV") from None
+    except csv.Error as exc:
+        raise BadInput(f"{path.name}: not a readable CSV file ({exc}); is it the data file?") from None
+    except OSError as exc:
+        raise BadInput(f"{path.name}: cannot be read ({exc.strerror or exc})") from None
+
+
+def _read_columns(path: Path, reader) -> tuple[np.ndarray, np.ndarray]:
+    """The two columns of a CSV ``reader`` (see :func:`load_velocity_csv`)."""
+    header = [h.strip() for h in next(reader, [])]
+    if not any(header):
+        raise BadInput(f"{path.name}: no header row; expected the columns {','.join(COLUMNS)}")
+    missing = [c for c in COLUMNS if c not in header]
+    if missing:
+        raise BadInput(f"{path.name}: missing column(s) {', '.join(missing)}; expected "
+                       f"{','.join(COLUMNS)}, found {','.join(header)}")
+    for c in COLUMNS:
+        where = [i + 1 for i, h in enumerate(header) if h == c]
+        if len(where) > 1:
+            raise BadInput(f"{path.name}: column {c} appears {len(where)} times in the header (columns "
+                           f"{', '.join(map(str, where))}); keep one")
+    index = {c: header.index(c) for c in COLUMNS}
+    columns = {c: [] for c in COLUMNS}
+    for row in reader:
+        row_no = reader.line_num
+        if not any(cell.strip() for cell in row):
+            continue  # a blank line
+        if [cell.strip() for cell in row] == header:
+            raise BadInput(f"{path.name}, line {row_no}: the header row again (files joined?); remove it")
+        for c in COLUMNS:
+            cell = row[index[c]].strip() if index[c] < len(row) else ""
+            if cell == "":
+                columns[c].append(np.nan)
+                continue
+            try:
+                columns[c].append(float(cell))
+            except ValueError:
+                shown = cell if len(cell) <= 40 else f"{cell[:40]}... ({len(cell)} characters)"
+                raise BadInput(f"{path.name}, line {row_no}, column {c}: {shown!r} is not a number") from None
     return np.asarray(columns[COLUMNS[0]], float), np.asarray(columns[COLUMNS[1]], float)
 
 
@@ -147,20 +174,22 @@ def _figure(res, path_out: Path):
 def run(args) -> int:
     """Run ``fit-stiffness`` for parsed ``args``; return the exit status (0).
 
-    Everything is read, checked and fitted before anything is written; the files are then
-    written atomically (figure first, fit.json last).
+    Everything is read, checked and fitted before anything is written (the folder ``--out`` is
+    checked first: absent, empty or an earlier result of mjofc); the folder is then written
+    whole or not at all (:class:`~mjofc.tasks.outputs.results.StagedFolder`: fit.png and
+    fit.json appear together, or the earlier folder stays as it was).
     """
     from ..models import diedrichsen as dm
     from ..tasks.experiments import diedrichsen as de
     from ..tasks.experiments import stiffness_fit as sf
-    from ..tasks.outputs.results import write_json
+    from ..tasks.outputs.results import StagedFolder, check_output_folder, write_json
 
     if args.min_stiffness >= args.max_stiffness:
         raise ValueError(f"--min-stiffness ({args.min_stiffness:g}) must be below --max-stiffness "
                          f"({args.max_stiffness:g})")
     out = Path(args.out) if args.out is not None else None
-    if out is not None and out.exists() and not out.is_dir():
-        raise ValueError(f"--out {str(out)!r} exists and is not a folder")
+    if out is not None:
+        check_output_folder(out, label="--out")  # before any work: nothing of the user's is replaced
     time_s, velocity = load_velocity_csv(args.data)
     sf.check_velocity_data(time_s, velocity, horizon=de.MT, names=COLUMNS)
     res = sf.fit_stiffness(time_s, velocity, field_gain=dm.field_gain_for(args.field, args.field_gain),
@@ -176,7 +205,8 @@ def run(args) -> int:
         print(f"warning: the optimum lies on the search bound ({args.min_stiffness:g}-"
               f"{args.max_stiffness:g} N/m); widen --min-stiffness/--max-stiffness", file=sys.stderr)
     if out is not None:
-        fig_path = _figure(res, out / "fit.png")
-        json_path = write_json(out / "fit.json", {"data": str(args.data), "field": args.field, **res.to_dict()})
-        print(f"wrote {json_path} and {fig_path}")
+        with StagedFolder(out, label="--out") as stage:
+            _figure(res, stage.path(out / "fit.png"))
+            write_json(stage.path(out / "fit.json"), {"data": str(args.data), "field": args.field, **res.to_dict()})
+        print(f"wrote {out / 'fit.json'} and {out / 'fit.png'}")
     return 0

@@ -4,7 +4,10 @@
 of one ``mjofc reproduce`` call (their figures lie in ``out_dir/NAME/``) and lists, per
 reproduction: title, source, figures (image links relative to ``out_dir``; ``<img>`` in HTML), a
 table of its metrics (scalars in full, lists shortened, nested dicts flattened to ``a.b``) and
-each claim with held/FAILED. Both files are written through :mod:`mjofc.tasks.outputs.results` (atomic).
+each claim with held/FAILED. Both files are written through :mod:`mjofc.tasks.outputs.results`
+(atomic) and recorded in ``out_dir``'s manifest: an existing ``report.md`` or ``report.html`` is
+overwritten only when mjofc wrote it and nobody changed it since (:func:`check_report` says so
+before anything runs).
 """
 
 from __future__ import annotations
@@ -15,9 +18,11 @@ import os
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from mjofc.tasks.outputs.results import write_text
+from mjofc.tasks.outputs.results import check_collection_folder, check_owned_files, write_owned
 
-__all__ = ["write_report", "metric_rows", "format_value"]
+__all__ = ["write_report", "check_report", "metric_rows", "format_value", "REPORT_FILES"]
+
+REPORT_FILES = ("report.md", "report.html")
 
 _LIST_HEAD = 3  # a list shows its first 3 entries, an ellipsis and its last entry
 
@@ -181,6 +186,15 @@ def write_report(out_dir, results: Iterable, *, not_run: Sequence[str] = ()) -> 
     """
     out_dir = Path(out_dir)
     results = list(results)
-    md = write_text(out_dir / "report.md", _markdown(out_dir, results, list(not_run)))
-    page = write_text(out_dir / "report.html", _html(out_dir, results, list(not_run)))
+    md, page = write_owned(out_dir, {"report.md": _markdown(out_dir, results, list(not_run)),
+                                     "report.html": _html(out_dir, results, list(not_run))}, label="--out")
     return md, page
+
+
+def check_report(out_dir, *, label: str = "--out") -> None:
+    """Before anything runs: ``out_dir`` may receive the reproductions' folders and the report
+    (not a protected folder; nothing in it that mjofc did not write, see
+    :func:`mjofc.tasks.outputs.results.check_collection_folder`), and its ``report.md`` /
+    ``report.html`` are absent or mjofc's own. Raises BadInput (a ValueError) naming the problem."""
+    check_collection_folder(out_dir, label=label)
+    check_owned_files(out_dir, REPORT_FILES, label=label)

@@ -188,7 +188,7 @@ def test_run_writes_trials_metrics_figure_video_and_recording(tmp_path, capsys):
     for name in ("trials.npz", "metrics.json", "hand_paths.png", "trial.gif", "trial.rrd"):
         assert (out / name).stat().st_size > 300, name
     metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["trials"] == 4 and metrics["options"] == {"field_gain": "5"}
+    assert metrics["trials"] == 4 and metrics["options"] == {"field_gain": 5}  # the parsed value
     assert "hand_end_error_mean_path_m" in metrics
     assert "point_mass_reach: 4 trials" in capsys.readouterr().out
 

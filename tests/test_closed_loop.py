@@ -231,7 +231,7 @@ def test_closed_loop_result_saves_whole(tmp_path):
 
 
 def test_arm_reaches_10cm_in_600ms_and_resists_a_curl_field():
-    """Two-link arm (issue 3 §4): 10-cm reach in 0.6 s, linearized along its mean path.
+    """Two-link arm: 10-cm reach in 0.6 s, linearized along its mean path.
 
     The reach is perpendicular to the shoulder–hand line, so the elbow angle (and with it the
     arm's inertia) barely changes. A forward reach (printed, not asserted; asserted in
@@ -267,7 +267,7 @@ def test_arm_reaches_10cm_in_600ms_and_resists_a_curl_field():
 
 
 def test_target_jump_is_followed_by_the_same_policy():
-    """A target block jump at 0.2 s of a 0.5-s reach (issue 3 §3): one policy, both conditions."""
+    """A target block jump at 0.2 s of a 0.5-s reach: one policy, both conditions."""
     from mjofc.tasks.sim.closed_loop import TargetJump
     from mjofc.tasks.experiments.reaching import point_mass_reach
 

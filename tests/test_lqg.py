@@ -305,3 +305,19 @@ def test_max_iter_without_convergence_is_reported():
     assert info.value.policy is not None and not info.value.policy.converged
     pol = solve_random(P, max_iter=2, on_max_iter="return")
     assert not pol.converged and pol.iterations == 2
+
+
+def test_the_problem_object_gives_the_numbers_of_its_matrices():
+    """solve_finite_horizon(problem) equals the call with every matrix of the problem; mixing the
+    two ways (a problem and a matrix) is refused."""
+    P = random_problem(4)
+    C = [P["B"] @ c for c in P["Cm"]]
+    prob = make_problem(P["A"], P["B"], P["H"], P["Q"], P["R"], P["x1"], P["S1"], C=C, D=P["D"],
+                        process_cov=P["C0"] @ P["C0"].T, sensor_cov=P["D0"] @ P["D0"].T,
+                        internal_cov=P["E0"] @ P["E0"].T)
+    a, b = solve_random(P), solve_finite_horizon(prob)
+    assert np.array_equal(a.L, b.L) and np.array_equal(a.K, b.K) and a.expected_cost == b.expected_cost
+    with pytest.raises(TypeError, match="got R too"):
+        solve_finite_horizon(prob, R=P["R"])
+    with pytest.raises(TypeError, match="an LQGProblem or the matrices"):
+        solve_finite_horizon(P["A"], P["B"])

@@ -60,7 +60,7 @@ def test_a_sweep_gives_the_same_numbers_serially_on_processes_and_on_a_cluster()
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
         remote = sweep("point_mass_reach", GRID, trials=3, seed=5, options=OPTS, scheduler=cluster.scheduler_address)
-        assert "_grid_point" in cluster.scheduler.task_prefixes  # the points ran on the cluster's workers
+        assert "grid_point" in cluster.scheduler.task_prefixes  # the points (_grid_point) ran on the cluster's workers
     pd.testing.assert_frame_equal(serial, remote)
 
 

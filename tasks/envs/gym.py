@@ -7,7 +7,7 @@
     obs, info = env.reset(seed=0)
 
 (``gymnasium.make("mjofc.tasks.envs.gym:mjofc/arm_reach-v0")`` imports this module itself.)
-The environment wraps the task's dm-control environment (:mod:`mjofc.tasks.envs.suite`)
+The environment wraps the task's dm-control environment (:mod:`mjofc.tasks.envs.environment`)
 unchanged: the action is the neural command u (m,), the observation a ``Dict`` of what the
 controller really gets (``sensors``: the delayed noisy sensor readings, ``available``: 1 where a
 reading reaches the controller now, ``target``: the targets seen, ``time`` in s), the reward minus

@@ -47,7 +47,7 @@ import numpy as np
 
 from ... import models
 from ...controllers._checks import real_number
-from ...controllers.ilqg import ILQGResult, ilqg, solve
+from ...controllers.ilqg import ILQGResult, ilqg, plain_passes, solve
 from ...models.adapt import PlantAdaptedWarning, is_plant_file
 from ...models.linearize import linearize
 from ...models.lqg_model import assemble, quantity_along_path
@@ -55,7 +55,10 @@ from ...models.plant_path import PathLinearizer, rest_path, rollout, site_path
 from ...models.sensors import MotorNoise, SensorModel
 from .reaching import Reach, _hold_steps, _n_points, _steps
 
-__all__ = ["TaskReach", "build", "DEFAULTS", "WEIGHT_UNITS", "SENSOR_SD", "lateral"]
+__all__ = ["TaskReach", "ReachSetup", "build", "setup", "solve_setup", "DEFAULTS", "WEIGHT_UNITS", "SENSOR_SD", "lateral"]
+
+#: The driver's convergence tolerances: the hand path (m) and the expected cost (relative).
+PATH_TOL, COST_TOL = 1e-5, 1e-5
 
 #: s.d. of the senses at ``sensor_noise=1``: joint angle (rad), velocity (rad/s), actuator force (N·m).
 SENSOR_SD = (0.005, 0.05, 0.5)
@@ -120,10 +123,53 @@ def _load(plant, site: str):
     return model, notes
 
 
+@dataclass(frozen=True, eq=False)
+class ReachSetup:
+    """Everything the driver needs (:func:`setup`): the plant ``model`` and its LQG model
+    ``lqg0`` at the start posture; ``linearize`` (x_path, u_path) -> LQGProblem (dynamics and
+    task-space cost along a path, the plant's own noise), ``design`` (problem -> policy, the
+    estimator designed with the model noise), ``rollout`` (policy -> noise-free run on MuJoCo),
+    ``distance`` (the largest hand-path change, m) and the starting nominal ``x0``, ``u0``
+    (the start posture held); the hand's ``start`` and ``goal`` (3,) m, the target's ``axes``
+    and ``half_widths``, ``notes`` (plant changes), ``weights``, ``passes`` (``relinearize``)."""
+
+    model: mujoco.MjModel
+    lqg0: object
+    linearize: PathLinearizer
+    design: object
+    rollout: object
+    distance: object
+    x0: np.ndarray
+    u0: np.ndarray
+    site: str
+    start: np.ndarray
+    goal: np.ndarray
+    axes: np.ndarray
+    half_widths: np.ndarray
+    notes: tuple
+    weights: dict
+    passes: int
+
+    def hand_path(self, x_path) -> np.ndarray:
+        """The hand's world positions (N, 3) along a state path (N, n)."""
+        return site_path(self.lqg0, self.model, x_path, self.site)
+
+    def plain(self, passes: int) -> list:
+        """The plain relinearization (:func:`mjofc.controllers.ilqg.plain_passes`): the policies
+        of ``passes`` + 1 solves, each along the previous one's linear-model mean path."""
+        return plain_passes(self.linearize, self.x0, self.u0, passes, solve_fn=self.design)
+
+
 def build(plant="two_link_arm", **options) -> TaskReach:
     """Build and solve the reach (module docstring); ``options`` and their defaults:
     :data:`DEFAULTS`. Raises ``ValueError`` naming a bad option or the plant's problems;
     warns (:class:`~mjofc.controllers.ilqg.ILQGWarning`) when the driver does not converge."""
+    return solve_setup(setup(plant, **options))
+
+
+def setup(plant="two_link_arm", **options) -> ReachSetup:
+    """The plant, LQG model, costs and driver callables of the reach (:class:`ReachSetup`),
+    options checked; :func:`solve_setup` solves it."""
     unknown = [k for k in options if k not in DEFAULTS]
     if unknown:
         raise ValueError(f"unknown reach option {unknown[0]!r}; options: plant, {', '.join(DEFAULTS)}")
@@ -184,26 +230,36 @@ def build(plant="two_link_arm", **options) -> TaskReach:
     def design(problem):  # the estimator designed with the extra process noise W
         return solve(dataclasses.replace(problem, process_cov=W))
 
-    x0, u0 = rest_path(lqg0, N)
-    result = None
-    if passes == 0:
-        problem = linearizer(x0, u0)
-        policy = design(problem)
-    else:
-        def hand_change(xa, xb):
-            return float(np.max(np.linalg.norm(site_path(lqg0, model, xa, site) - site_path(lqg0, model, xb, site),
-                                               axis=1)))
+    def hand_change(xa, xb):
+        return float(np.max(np.linalg.norm(site_path(lqg0, model, xa, site) - site_path(lqg0, model, xb, site),
+                                           axis=1)))
 
-        result = ilqg(linearizer, lambda pol: rollout(lqg0, model, pol), x0, u0, solve_fn=design,
-                      distance=hand_change, max_iter=passes, path_tol=1e-5, cost_tol=1e-6)
+    x0, u0 = rest_path(lqg0, N)
+    return ReachSetup(model=model, lqg0=lqg0, linearize=linearizer, design=design,
+                      rollout=lambda pol: rollout(lqg0, model, pol), distance=hand_change, x0=x0, u0=u0, site=site,
+                      start=start, goal=goal, axes=axes, half_widths=half, notes=notes,
+                      weights=dict(w, target_size=tuple(h)), passes=passes)
+
+
+def solve_setup(s: ReachSetup, **driver) -> TaskReach:
+    """Solve ``s``: the driver (:func:`mjofc.controllers.ilqg.ilqg`, at most ``s.passes``
+    iterations; ``driver``: its other arguments) or, with ``passes == 0``, the start-posture
+    model once."""
+    result = None
+    if s.passes == 0:
+        problem = s.linearize(s.x0, s.u0)
+        policy = s.design(problem)
+    else:
+        driver = dict(dict(path_tol=PATH_TOL, cost_tol=COST_TOL), **driver)
+        result = ilqg(s.linearize, s.rollout, s.x0, s.u0, solve_fn=s.design, distance=s.distance,
+                      max_iter=s.passes, **driver)
         problem, policy = result.design_problem, result.policy
-    lqg = linearizer.model_of(problem)
-    linearizer.forget()
-    plan = site_path(lqg0, model, policy.x_mean, site)
-    q_end = lin.qpos0 + policy.x_mean[-1, qb]
-    return TaskReach(model=model, lqg=lqg, policy=policy, start=start, target=goal, q_target=q_end,
-                     world_targets=goal[None], site=site, axes=axes, half_widths=half, plan=plan, ilqg=result,
-                     notes=notes, weights=dict(w, target_size=tuple(h)))
+    lqg = s.linearize.model_of(problem)
+    s.linearize.forget()
+    q_end = s.lqg0.lin.qpos0 + policy.x_mean[-1, s.lqg0.blocks["qpos"]]
+    return TaskReach(model=s.model, lqg=lqg, policy=policy, start=s.start, target=s.goal, q_target=q_end,
+                     world_targets=s.goal[None], site=s.site, axes=s.axes, half_widths=s.half_widths,
+                     plan=s.hand_path(policy.x_mean), ilqg=result, notes=s.notes, weights=s.weights)
 
 
 def lateral(reach: TaskReach, path) -> np.ndarray:

@@ -44,7 +44,7 @@ def _renderer(model, height: int, width: int) -> mujoco.Renderer:
         return mujoco.Renderer(model, height=height, width=width)
     except Exception as exc:  # each backend fails its own way (ImportError, FatalError, GL errors)
         backend = os.environ.get("MUJOCO_GL") or "unset (GLFW, which needs a display)"
-        reason = " ".join(str(exc).split()) or type(exc).__name__
+        reason = " ".join(str(exc).split()).rstrip(".") or type(exc).__name__
         raise RenderingError(f"cannot render with MUJOCO_GL={backend}: {type(exc).__name__}: {reason}; "
                              f"{_INSTALL_HINT}") from exc
 

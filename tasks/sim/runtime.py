@@ -1,6 +1,6 @@
 """The two halves of a closed loop, batched over trials, shared by the batched closed loop
 (:mod:`mjofc.tasks.sim.closed_loop`, over ``mujoco.batch``) and the dm-control environments
-(:mod:`mjofc.tasks.envs.suite`, one trial over a ``Physics``):
+(:mod:`mjofc.tasks.envs.environment`, one trial over a ``Physics``):
 
 * :class:`Sensorimotor` — the body's side: MuJoCo readings → the sensor models (delay, noise)
   → what the controller receives; the neural command → motor noise → muscle stage → ``ctrl``;

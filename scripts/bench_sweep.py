@@ -1,0 +1,74 @@
+"""Benchmark: a sweep on local processes against the same sweep point after point, side by side.
+
+    python -m mjofc.scripts.bench_sweep [--task arm_reach] [--trials 50] [--processes 2] [--repeats 2]
+
+The sweep is the curl-field sweep of the README (field gain 0, 5, 10, 15 N·s/m, ``trials`` trials
+per point). Each repeat times the serial run (``processes=1``, in this process) and the parallel
+run (``processes`` local worker processes) one right after the other, alternating which goes
+first, checks that both give the same numbers, and prints the speed-up serial / parallel (the
+target on two cores: at least 1.6), with the CPU seconds each run used (this process, and its
+worker processes) and the machine's load. Other load on the machine shows in the wall-clock
+numbers (Linux shares a busy machine's cores between sessions, not processes: workers of one
+session do not get more of them), so run it on an otherwise idle machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import statistics
+import time
+
+__all__ = ["main"]
+
+GAINS = [0.0, 5.0, 10.0, 15.0]
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished worker processes."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _time(fn) -> tuple[float, float, object]:
+    t0, c0 = time.perf_counter(), _cpu()
+    out = fn()
+    return time.perf_counter() - t0, _cpu() - c0, out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m mjofc.scripts.bench_sweep", description=__doc__.splitlines()[0])
+    ap.add_argument("--task", default="arm_reach")
+    ap.add_argument("--trials", type=int, default=50)
+    ap.add_argument("--processes", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=2)
+    args = ap.parse_args(argv)
+
+    import pandas as pd
+
+    from mjofc.tasks import sweep
+
+    def run(processes):
+        return sweep(args.task, {"field_gain": GAINS}, trials=args.trials, seed=0, options={"field": "curl"},
+                     processes=processes)
+
+    run(1).shape  # warm-up: imports and caches in this process (the workers fork from it)
+    ratios = []
+    for r in range(args.repeats):
+        order = (1, args.processes) if r % 2 == 0 else (args.processes, 1)
+        times, cpu, frames = {}, {}, {}
+        for p in order:
+            times[p], cpu[p], frames[p] = _time(lambda p=p: run(p))
+        pd.testing.assert_frame_equal(frames[1], frames[args.processes])  # the same numbers either way
+        ratios.append(times[1] / times[args.processes])
+        print(f"repeat {r + 1}: serial {times[1]:.2f} s ({cpu[1]:.2f} CPU s), {args.processes} processes "
+              f"{times[args.processes]:.2f} s ({cpu[args.processes]:.2f} CPU s), speed-up {ratios[-1]:.2f}; "
+              f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    print(f"{args.task}, {len(GAINS)} points x {args.trials} trials: median speed-up {statistics.median(ratios):.2f} "
+          f"on {args.processes} processes (target >= 1.6 on two cores)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
