@@ -18,10 +18,11 @@ half-written results are removed on the way out.
 
 from __future__ import annotations
 
+import contextlib
 import os
 
-__all__ = ["MjofcError", "BadInput", "TooLarge", "RuntimeFailure", "Terminated", "available_memory",
-           "check_memory", "format_bytes"]
+__all__ = ["MjofcError", "BadInput", "TooLarge", "RuntimeFailure", "Terminated", "run_phase", "during_run",
+           "available_memory", "check_memory", "format_bytes"]
 
 
 class MjofcError(Exception):
@@ -43,6 +44,27 @@ class RuntimeFailure(MjofcError, RuntimeError):
 class Terminated(KeyboardInterrupt):
     """The process was asked to stop (SIGTERM): unwinds like Ctrl-C, so that what is half
     written is removed on the way out (exit status 143)."""
+
+
+@contextlib.contextmanager
+def run_phase():
+    """Mark what escapes the block as raised while running, after the input was checked: the
+    command line then reports a ``ValueError`` or ``KeyError`` from it as a bug, an ``OSError``
+    or ``MemoryError`` as a runtime failure, never as bad input (:class:`BadInput` keeps its
+    meaning). The exception itself passes unchanged."""
+    try:
+        yield
+    except BaseException as exc:
+        try:
+            exc.mjofc_during_run = True
+        except AttributeError:  # an exception type without a __dict__
+            pass
+        raise
+
+
+def during_run(exc: BaseException) -> bool:
+    """Whether ``exc`` escaped a :func:`run_phase` block."""
+    return bool(getattr(exc, "mjofc_during_run", False))
 
 
 def format_bytes(n: float) -> str:

@@ -60,13 +60,15 @@ class ILQGWarning(UserWarning):
 @dataclass(frozen=True)
 class ILQGIteration:
     """One iteration: the expected cost after it, the path change (``distance`` units) of the
-    accepted step, the step α (0: none accepted) and the line-search tries."""
+    accepted step, the step α (0: none accepted), the line-search tries and the regularization
+    μ the step was solved with."""
 
     iteration: int
     expected_cost: float
     path_change: float
     step: float
     tries: int
+    mu: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,9 +93,10 @@ class ILQGResult:
 
     def report(self) -> str:
         """A table of the iterations and the verdict."""
-        lines = ["iteration  expected cost  path change  step      tries"]
+        lines = ["iteration  expected cost  path change  step      tries  mu"]
         for h in self.history:
-            lines.append(f"{h.iteration:9d}  {h.expected_cost:13.6g}  {h.path_change:11.3g}  {h.step:<8.4g}  {h.tries:5d}")
+            lines.append(f"{h.iteration:9d}  {h.expected_cost:13.6g}  {h.path_change:11.3g}  {h.step:<8.4g}  "
+                         f"{h.tries:5d}  {h.mu:.3g}")
         lines.append(("converged: " if self.converged else "NOT converged: ") + self.message)
         return "\n".join(lines)
 
@@ -148,9 +151,11 @@ def plain_passes(linearize: Callable, x_path, u_path, passes: int, *, solve_fn=N
 
 
 def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=None, distance=None,
-         max_iter: int = 30, path_tol: float = 1e-4, cost_tol: float = 1e-6, min_step: float = 2.0 ** -8,
+         metric=None, const: int | None = None, max_iter: int = 30, path_tol: float = 1e-4,
+         cost_tol: float = 1e-6, min_step: float = 2.0 ** -8, mu_min: float = 1e-6, mu_max: float = 1e10,
          on_fail: str = "warn", verbose: bool = False) -> ILQGResult:
-    """Iterative LQG with a line search on the expected cost (module docstring).
+    """Iterative LQG with a line search on the expected cost and an adaptive proximal
+    regularization (module docstring).
 
     ``linearize(x_path (N, n), u_path (N-1, m)) -> LQGProblem``: the plant's dynamics and cost
     linearized along a path, in fixed coordinates (a constant state carries the affine parts;
@@ -160,15 +165,21 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
     commands). ``solve_fn(problem) -> policy`` (default :func:`solve`); ``distance(x_a, x_b)
     -> float``: the path change (default: the largest Euclidean distance over time of the
     states); ``path_tol`` in its units, ``cost_tol`` relative; ``min_step``: the smallest α
-    tried. ``on_fail``: "warn" (an :class:`ILQGWarning`), "raise" (``ConvergenceError``, the
-    last policy as ``.policy``, the :class:`ILQGResult` as ``.result``) or "return" (silently;
+    tried. ``metric`` (n, n) PSD and ``const`` (the index of the constant state): the
+    regularization μ (x - x̄)' metric (x - x̄) added to every Q[t] (None: no regularization);
+    μ starts at 0 and follows Tassa et al.'s schedule between ``mu_min`` and ``mu_max``.
+    ``on_fail``: "warn" (an :class:`ILQGWarning`), "raise" (``ConvergenceError``, the last
+    policy as ``.policy``, the :class:`ILQGResult` as ``.result``) or "return" (silently;
     ``converged`` is False). ``verbose``: print each iteration. Returns an :class:`ILQGResult`.
     """
     if on_fail not in ("warn", "raise", "return"):
         raise ValueError(f"on_fail must be 'warn', 'raise' or 'return'; got {on_fail!r}")
     max_iter = positive_int("max_iter", max_iter)
     path_tol, cost_tol = positive_float("path_tol", path_tol), positive_float("cost_tol", cost_tol)
-    min_step = positive_float("min_step", min_step)
+    min_step, mu_min, mu_max = (positive_float(k, v) for k, v in
+                                (("min_step", min_step), ("mu_min", mu_min), ("mu_max", mu_max)))
+    if (metric is None) != (const is None):
+        raise ValueError("metric and const go together: the regularization needs the constant state's index")
     solve_fn = solve if solve_fn is None else solve_fn
     distance = _max_norm if distance is None else distance
     x0, u0 = np.asarray(x_path, float), np.asarray(u_path, float)
@@ -178,53 +189,44 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
     x, u = rollout(policy)
     P = linearize(x, u)
     J = merit(policy, design, x, u, P)
-    history = [ILQGIteration(0, J, distance(x, x0), 1.0, 1)]
+    history = [ILQGIteration(0, J, distance(x, x0), 1.0, 1, 0.0)]
     _say(verbose, history[-1])
     converged, message = False, f"max_iter = {max_iter} reached"
+    mu = 0.0
     for it in range(1, max_iter + 1):
-        star = solve_fn(P)
-        keep = u + np.einsum("tmn,tn->tm", star.L, x[:-1])   # l that reproduces (x, u): α = 0
-        J0 = expected_cost(_with_feedforward(star, keep), P)
-        drop = max(J0 - expected_cost(star, P), 0.0)  # the model's decrease for a full step
-        alpha, tries, step, full_change = 1.0, 0, None, float("nan")
-        while alpha >= min_step:
-            tries += 1
-            cand = star if alpha == 1.0 else _with_feedforward(star, (1.0 - alpha) * keep)
-            try:
-                xc, uc = rollout(cand)
-                Pc = linearize(xc, uc)
-                Jc = merit(cand, P, xc, uc, Pc)
-            except (FloatingPointError, ValueError):  # the run diverged: a shorter step
-                alpha *= 0.25
-                continue
-            dpath = distance(xc, x)
-            full_change = dpath if alpha == 1.0 else full_change
-            fixed = alpha == 1.0 and dpath <= path_tol and abs(Jc - J0) <= cost_tol * abs(J0)
-            if fixed or (np.isfinite(Jc) and Jc < J0):
-                step = (cand, xc, uc, Pc, Jc, dpath)
+        while True:  # until a step is accepted, or μ is at its largest
+            star = solve_fn(P if mu == 0 else _regularized(P, x, mu, metric, const))
+            step, tries, J0, full_change, fit = _line_search(star, P, x, u, rollout, linearize, distance,
+                                                             path_tol, cost_tol, min_step, metric)
+            if step is not None or metric is None or mu >= mu_max or (full_change <= path_tol and mu == 0):
                 break
-            alpha = _next_step(alpha, J0, drop, Jc)
+            # no step lowered the cost: regularize more, or, where a full step barely moves the path,
+            # try it unregularized (the fixed point is judged without μ)
+            mu = 0.0 if full_change <= path_tol else max(2 * mu, fit[1], mu_min)
         if step is None:
-            history.append(ILQGIteration(it, J, 0.0, 0.0, tries))
+            history.append(ILQGIteration(it, J, 0.0, 0.0, tries, mu))
             _say(verbose, history[-1])
-            if full_change <= path_tol:  # no lower cost nearby, and the path has stopped moving
+            if full_change <= path_tol and mu == 0:  # no lower cost nearby, and the path has stopped moving
                 converged = True
                 message = (f"the path is stationary at iteration {it}: a full step moves it by {full_change:.3g} <= "
                            f"path_tol {path_tol:g}, and no step lowers the expected cost {J0:.6g}")
-                break
-            message = (f"no step down to {min_step:g} lowered the expected cost {J0:.6g} at iteration {it} "
-                       f"(the path is not a fixed point: a full step moves it by {full_change:.3g})")
+            else:
+                message = (f"no step down to {min_step:g}{'' if metric is None else f' (μ = {mu:g})'} lowered the "
+                           f"expected cost {J0:.6g} at iteration {it} (a full step moves the path by "
+                           f"{full_change:.3g}, path_tol {path_tol:g})")
             break
-        cand, xc, uc, Pc, Jc, dpath = step
+        cand, alpha, xc, uc, Pc, Jc, dpath = step
         rel = abs(Jc - J0) / max(abs(J0), 1e-300)
         policy, design, x, u, P, J = cand, P, xc, uc, Pc, Jc
-        history.append(ILQGIteration(it, J, dpath, alpha, tries))
+        history.append(ILQGIteration(it, J, dpath, alpha, tries, mu))
         _say(verbose, history[-1])
-        if alpha == 1.0 and dpath <= path_tol and rel <= cost_tol:
+        if alpha == 1.0 and dpath <= path_tol and rel <= cost_tol and mu == 0:
             converged = True
             message = (f"a full step changed the path by {dpath:.3g} <= path_tol {path_tol:g} and the cost by "
                        f"{rel:.3g} <= cost_tol {cost_tol:g} (relative) at iteration {it}")
             break
+        if metric is not None:
+            mu = _schedule(mu, fit, mu_min, at_fixed_point=alpha == 1.0 and dpath <= path_tol)
     result = ILQGResult(policy=policy, design_problem=design, problem=P, x_path=x, u_path=u, expected_cost=J,
                         iterations=len(history) - 1, converged=converged, history=tuple(history), message=message)
     if not converged:
@@ -236,6 +238,75 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
         if on_fail == "warn":
             warnings.warn(ILQGWarning(text), stacklevel=2)
     return result
+
+
+def _line_search(star, P, x, u, rollout, linearize, distance, path_tol, cost_tol, min_step, metric):
+    """Backtrack on the feedforward change of ``star`` from the nominal (x, u); returns (step or
+    None, tries, J0 the measure at α = 0, the path change of the full step, (ρ, μ̂) of the full
+    step: the ratio of the measured to the model's decrease, and the regularization that would
+    give the model the measured curvature along it). A step is (policy, α, x, u, problem along
+    x, measure, path change)."""
+    keep = u + np.einsum("tmn,tn->tm", star.L, x[:-1])   # l that reproduces (x, u): α = 0
+    J0 = expected_cost(_with_feedforward(star, keep), P)
+    drop = max(J0 - expected_cost(star, P), 0.0)  # the model's decrease for a full step
+    alpha, tries, full_change, fit = 1.0, 0, float("nan"), (0.0, 0.0)
+    while alpha >= min_step:
+        tries += 1
+        cand = star if alpha == 1.0 else _with_feedforward(star, (1.0 - alpha) * keep)
+        try:
+            xc, uc = rollout(cand)
+            Pc = linearize(xc, uc)
+            Jc = merit(cand, P, xc, uc, Pc)
+        except (FloatingPointError, ValueError):  # the run diverged: a shorter step
+            alpha *= 0.25
+            continue
+        dpath = distance(xc, x)
+        if alpha == 1.0:
+            full_change, fit = dpath, _fit(J0, drop, Jc, xc - x, metric)
+        fixed = alpha == 1.0 and dpath <= path_tol and abs(Jc - J0) <= cost_tol * abs(J0)
+        if fixed or (np.isfinite(Jc) and Jc < J0):
+            return (cand, alpha, xc, uc, Pc, Jc, dpath), tries, J0, full_change, fit
+        alpha = _next_step(alpha, J0, drop, Jc)
+    return None, tries, J0, full_change, fit
+
+
+def _fit(J0: float, drop: float, J1: float, dx: np.ndarray, metric) -> tuple[float, float]:
+    """(ρ, μ̂) of a full step that changed the path by ``dx`` (N, n): ρ = (J0 - J1)/drop, the
+    measured decrease over the model's (1: the model is right), and μ̂ = (b - drop)/|dx|²_metric,
+    the regularization whose curvature along the step makes up the difference between the
+    measure's curvature b (M(α) = J0 - 2·drop·α + b α² through J1) and the model's (drop)."""
+    rho = (J0 - J1) / drop if drop > 0 and np.isfinite(J1) else -np.inf
+    if metric is None or not np.isfinite(J1):
+        return rho, 0.0
+    size = float(np.einsum("ti,ij,tj->", dx, np.asarray(metric, float), dx))
+    b = J1 - J0 + 2.0 * drop
+    return rho, (max(b - drop, 0.0) / size if size > 0 else 0.0)
+
+
+def _schedule(mu: float, fit, mu_min: float, *, at_fixed_point: bool) -> float:
+    """The next μ (the trust-region rule of Levenberg–Marquardt, Nocedal & Wright 2006 §4.1, on
+    the full step's ρ): more where the model overstated the decrease (ρ < 1/4), at least μ̂;
+    a third less where it was right (ρ > 3/4), 0 below ``mu_min``; 0 at the fixed point (the
+    last step is taken unregularized)."""
+    rho, mu_hat = fit
+    if at_fixed_point:
+        return 0.0
+    if rho < 0.25:
+        return max(2.0 * mu, mu_hat, mu_min)
+    if rho > 0.75:
+        mu /= 3.0
+        return mu if mu >= mu_min else 0.0
+    return mu
+
+
+def _regularized(P: LQGProblem, x: np.ndarray, mu: float, metric, const: int) -> LQGProblem:
+    """``P`` with μ (x - x̄[t])' metric (x - x̄[t]) added to Q[t]: rows E[t] = I - x̄[t] e_c'
+    (the constant state carries x̄[t])."""
+    n = P.n
+    E = np.broadcast_to(np.eye(n), (len(x), n, n)).copy()
+    E[:, :, const] -= x
+    Mt = np.asarray(metric, float)
+    return dataclasses.replace(P, Q=P.Q + mu * np.einsum("tki,kl,tlj->tij", E, Mt, E))
 
 
 def _next_step(alpha: float, J0: float, drop: float, J: float) -> float:

@@ -17,6 +17,7 @@ import numpy as np
 
 from ._checks import as_array
 from ._threads import one_blas_thread
+from .errors import check_memory
 from .lqg import LinearPolicy, LQGProblem
 
 __all__ = ["LinearTrials", "Moments", "simulate", "moments", "sqrt_psd", "realized_cost"]
@@ -113,6 +114,8 @@ def simulate(policy: LinearPolicy, n_trials: int, rng: np.random.Generator, *,
     plant = _check_compatible(policy, plant)
     own = policy.problem
     T, N, n, m, p = int(n_trials), plant.N, plant.n, plant.m, plant.p
+    # x, x̂ (T, N, n), u, y and the cost's temporaries: refused before allocating what cannot fit
+    check_memory(8.0 * T * N * (3 * n + m + p), f"{T} trials of {N} steps on the linear model", "run fewer trials")
     Gξ, Gω, Gη = (sqrt_psd(S) for S in (plant.process_cov, plant.sensor_cov, plant.internal_cov))
     has_ξ, has_ω, has_η = (bool(np.any(G)) for G in (Gξ, Gω, Gη))
     x = np.empty((T, N, n))

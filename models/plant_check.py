@@ -149,7 +149,7 @@ def _actuator_problems(m: mujoco.MjModel, dt: float) -> list[str]:
     out = []
     dyn = mujoco.mjtDyn
     for i in range(m.nu):
-        name = m.actuator(i).name or f"actuator {i}"
+        name = m.actuator(i).name or f"#{i}"
         dyntype, gaintype, biastype = int(m.actuator_dyntype[i]), int(m.actuator_gaintype[i]), int(m.actuator_biastype[i])
         force_actuator = gaintype == int(mujoco.mjtGain.mjGAIN_FIXED) and biastype == int(mujoco.mjtBias.mjBIAS_NONE)
         if not force_actuator:

@@ -1,9 +1,9 @@
 """Benchmark: a sweep on local processes against the same sweep point after point, side by side.
 
-    python -m mjofc.scripts.bench_sweep [--task arm_reach] [--trials 50] [--processes 2] [--repeats 2]
+    python -m mjofc.scripts.bench_sweep [--task reach] [--trials 50] [--processes 2] [--repeats 2]
 
-The sweep is the curl-field sweep of the README (field gain 0, 5, 10, 15 N·s/m, ``trials`` trials
-per point). Each repeat times the serial run (``processes=1``, in this process) and the parallel
+The sweep is the curl-field sweep of ``scripts/examples/curl_field_sweep.py`` (field gain 0, 5,
+10, 15 N·s/m, ``trials`` trials per point). Each repeat times the serial run (``processes=1``, in this process) and the parallel
 run (``processes`` local worker processes) one right after the other, alternating which goes
 first, checks that both give the same numbers, and prints the speed-up serial / parallel (the
 target on two cores: at least 1.6), with the CPU seconds each run used (this process, and its
@@ -39,7 +39,7 @@ def _time(fn) -> tuple[float, float, object]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m mjofc.scripts.bench_sweep", description=__doc__.splitlines()[0])
-    ap.add_argument("--task", default="arm_reach")
+    ap.add_argument("--task", default="reach")
     ap.add_argument("--trials", type=int, default=50)
     ap.add_argument("--processes", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=2)

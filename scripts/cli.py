@@ -6,13 +6,20 @@
     mjofc run TASK [--opt NAME=VALUE ...] [--trials N] [--seed S] [--out DIR]
     mjofc sweep TASK --grid NAME=VALUES [--grid ...] [--opt NAME=VALUE ...] [--trials N] [--seed S]
                      [--out DIR] [--scheduler tcp://HOST:PORT]
+    mjofc check-plant FILE [--site NAME]
 
 ``reproduce`` writes ``DIR/NAME/`` (figures and metrics.json) per reproduction and
-``DIR/report.md`` / ``DIR/report.html`` over all of them. Exit status: 0 when every claim held,
-1 when some claim failed (everything is still written), 2 for usage errors, bad option values
-and files that cannot be read or written (one line on stderr starting with ``mjofc: error:``).
+``DIR/report.md`` / ``DIR/report.html`` over all of them. Exit status (:data:`EXIT_STATUS`):
+0 done (every claim held); 1 some claim failed (everything is still written); 2 bad input (a
+usage error, a bad option value, a destination that is refused, a file that cannot be read),
+found before anything runs; 3 a runtime failure (a diverged or invalid run, no convergence, a
+video that could not be rendered, not enough memory, a full disk); 4 an internal error (a bug of
+mjofc: one line, the traceback in ``mjofc-error.log`` in the output folder, or on stderr with
+``MJOFC_DEBUG=1``); 130 stopped by Ctrl-C, 143 by SIGTERM (what was half written is removed,
+earlier results are kept). Errors are one line on stderr starting with ``mjofc: error:``.
 A results folder is replaced as a whole when its command has finished: an error midway leaves
-the earlier folder as it was.
+the earlier folder as it was; a folder is replaced only when mjofc wrote it (its manifest
+``.mjofc-manifest.json`` lists exactly what is in it).
 """
 
 from __future__ import annotations
@@ -22,13 +29,17 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["main", "build_parser"]
+from mjofc.controllers.errors import BadInput
+from mjofc.scripts import exits
+from mjofc.scripts.exits import EXIT_HELP, EXIT_STATUS
+
+__all__ = ["main", "build_parser", "EXIT_STATUS"]
 
 PROG = "mjofc"
 PLANTS = ("linear", "mujoco")
 
 
-class UsageError(Exception):
+class UsageError(BadInput):
     """A bad command line or argument value: reported as one line, exit status 2."""
 
 
@@ -95,6 +106,10 @@ def _list_tasks() -> None:
         print(f"  {name:<{width}}  {task.title}".rstrip())
         opts = ", ".join(f"{k}={v!r}" for k, v in task.options.items() if k != "seed")
         print(f"  {'':<{width}}    options: {opts}")
+        doc = task.factory.__doc__ or ""  # a task's "Units:" section: its weights' units and scales
+        for line in (doc.split("Units:\n", 1)[1].split("\n\n", 1)[0].splitlines() if "Units:\n" in doc else ()):
+            if line.strip():
+                print(f"  {'':<{width}}      {line.strip()}")
 
 
 # --- reproduce -----------------------------------------------------------------------------
@@ -143,10 +158,15 @@ def _select(requested: list[str], plant: str | None):
 
 def _print_result(result) -> None:
     held = sum(c.held for c in result.claims)
-    print(f"{result.name}: {result.seconds:.1f} s, {held}/{len(result.claims)} claims held "
-          f"-> {result.out}")
+    if getattr(result, "judged", True):
+        print(f"{result.name}: {result.seconds:.1f} s, {held}/{len(result.claims)} claims held "
+              f"-> {result.out}")
+    else:
+        from mjofc.tasks import reproductions
+        print(f"{result.name}: {result.seconds:.1f} s, claims not judged (fewer trials than its minimum of "
+              f"{reproductions.get(result.name).minimum_trials}) -> {result.out}")
     for c in result.claims:
-        mark = "[held]  " if c.held else "[FAILED]"
+        mark = ("[held]  " if c.held else "[FAILED]") if getattr(result, "judged", True) else "[not judged]"
         detail = f" ({c.detail})" if c.detail else ""
         print(f"  {mark} {c.text}{detail}")
     sys.stdout.flush()
@@ -155,18 +175,19 @@ def _print_result(result) -> None:
 def _cmd_reproduce(args) -> int:
     from mjofc.tasks import reproductions
 
-    from mjofc.scripts.report import write_report
+    from mjofc.scripts.report import check_report, write_report
     from mjofc.tasks.outputs.results import check_output_folder
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {str(out)!r} exists and is not a folder")
     chosen, skipped = _select(args.names, args.plant)
-    for name in chosen:  # every destination checked before anything runs
-        try:
+    try:  # every destination checked before anything runs
+        check_report(out, label="--out")
+        for name in chosen:
             check_output_folder(out / name, reproductions.OUTPUTS, label="--out folder")
-        except ValueError as exc:
-            raise UsageError(str(exc)) from None
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     if skipped:
         print(f"skipping (no {args.plant!r} plant): {', '.join(skipped)}")
     _headless_matplotlib()
@@ -184,11 +205,14 @@ def _cmd_reproduce(args) -> int:
             not_run = [n for n in chosen if n not in {r.name for r in results}]
             md, page = write_report(out, results, not_run=not_run)
             print(f"report: {md} and {page}")
-    n_claims = sum(len(r.claims) for r in results)
-    n_held = sum(c.held for r in results for c in r.claims)
-    ok = all(r.all_held for r in results)
+    judged = [r for r in results if r.judged]
+    n_claims = sum(len(r.claims) for r in judged)
+    n_held = sum(c.held for r in judged for c in r.claims)
+    ok = all(r.all_held for r in judged)
     print(f"{'all' if ok else 'NOT all'} claims held: {n_held}/{n_claims} "
-          f"in {len(results)} reproduction(s)")
+          f"in {len(judged)} reproduction(s)")
+    if len(judged) < len(results):
+        print(f"not judged (fewer trials than their minimum): {', '.join(r.name for r in results if not r.judged)}")
     return 0 if ok else 1
 
 
@@ -244,6 +268,7 @@ def _add_run_parser(sub) -> argparse.ArgumentParser:
 
 
 def _cmd_run(args) -> int:
+    exits.check_gl_for_rendering(args.video is not None)  # a MUJOCO_GL that MuJoCo refuses: one line
     if args.video is not None:  # a missing OpenGL backend: one line, before anything runs
         from mjofc.tasks.outputs.render import RenderingError, check_rendering
         try:
@@ -267,7 +292,16 @@ def _cmd_run(args) -> int:
             print(f"  {key}: {value:.6g}")
     for kind, path in metrics["files"].items():
         print(f"  {kind}: {path}")
-    return 0
+    status = 0
+    if not metrics.get("valid", True):
+        print(f"{PROG}: error: the run is not valid (written with \"valid\": false to {out / 'metrics.json'}): "
+              f"{metrics['invalid_reason']}", file=sys.stderr)
+        status = 3
+    if metrics.get("video_error"):
+        print(f"{PROG}: error: the video {str(args.video)!r} could not be rendered ({metrics['video_error']}); "
+              "the other results are written", file=sys.stderr)
+        status = 3
+    return status
 
 
 # --- sweep ----------------------------------------------------------------------------------
@@ -338,8 +372,7 @@ def _cmd_sweep(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="A MuJoCo testbed for optimal feedback control: "
                      "list and run the papers' reproductions.",
-                     epilog="Exit status: 0 all claims held, 1 some claim failed, 2 usage error "
-                     "(also a bad option value or a file that cannot be read or written).")
+                     epilog=EXIT_HELP)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 
@@ -354,8 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
         f"[--plant {{{','.join(PLANTS)}}}] [--quick] NAME [NAME ...] | all",
         description="Run reproductions. Each writes DIR/NAME/ (its figures and metrics.json); "
         "then DIR/report.md and DIR/report.html summarise all of them.",
-        epilog="Exit status: 0 all claims held, 1 some claim failed (everything still "
-        "written), 2 usage error.")
+        epilog=EXIT_HELP)
     p.add_argument("names", nargs="+", metavar="NAME",
                    help="reproduction name(s) as listed by 'mjofc list', or 'all'")
     p.add_argument("--out", metavar="DIR", default="out",
@@ -381,27 +413,20 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sweep_parser(sub)
     from mjofc.scripts import fit_stiffness  # mjofc fit-stiffness DATA.csv (Diedrichsen 2007)
     fit_stiffness.add_parser(sub)
+    from mjofc.scripts import check_plant  # mjofc check-plant FILE: an MJCF plant against the conventions
+    check_plant.add_parser(sub)
     return parser
 
 
 def main(argv=None) -> int:
-    """Entry point of the ``mjofc`` console script; returns the exit status."""
+    """Entry point of the ``mjofc`` console script; returns the exit status (:data:`EXIT_STATUS`)."""
+    exits.set_aside_invalid_gl()  # before anything imports mujoco: --help works with any MUJOCO_GL
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help (0) or a usage error (2, already printed)
         return int(exc.code or 0) if isinstance(exc.code, int) else 2
-    try:
-        return int(args.func(args))
-    except UsageError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except (ValueError, KeyError, OSError) as exc:  # OSError: a file not found, not writable, disk full
-        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        text = " ".join(str(message).split()) or type(exc).__name__
-        print(f"{PROG}: error: {text}", file=sys.stderr)
-        return 2
-
+    return exits.run_command(args.func, args)
 
 if __name__ == "__main__":
     sys.exit(main())

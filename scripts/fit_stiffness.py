@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..controllers.errors import BadInput
+from ..controllers.errors import BadInput, run_phase
 
 __all__ = ["COLUMNS", "add_parser", "load_velocity_csv", "run"]
 
@@ -192,8 +192,9 @@ def run(args) -> int:
         check_output_folder(out, label="--out")  # before any work: nothing of the user's is replaced
     time_s, velocity = load_velocity_csv(args.data)
     sf.check_velocity_data(time_s, velocity, horizon=de.MT, names=COLUMNS)
-    res = sf.fit_stiffness(time_s, velocity, field_gain=dm.field_gain_for(args.field, args.field_gain),
-                           cursor=args.cursor, bounds=(args.min_stiffness, args.max_stiffness))
+    with run_phase():  # the input is checked: what fails from here on is not bad input
+        res = sf.fit_stiffness(time_s, velocity, field_gain=dm.field_gain_for(args.field, args.field_gain),
+                               cursor=args.cursor, bounds=(args.min_stiffness, args.max_stiffness))
     print(f"fitted stiffness: {res.stiffness:.2f} N/m (rms residual {res.rms_residual:.4g} m/s, "
           f"R² {res.r_squared:.3f}, {res.n_samples} samples, {args.cursor}-cursor model, {args.field} field "
           f"b = {args.field_gain:g} N·s/m)")
@@ -205,7 +206,7 @@ def run(args) -> int:
         print(f"warning: the optimum lies on the search bound ({args.min_stiffness:g}-"
               f"{args.max_stiffness:g} N/m); widen --min-stiffness/--max-stiffness", file=sys.stderr)
     if out is not None:
-        with StagedFolder(out, label="--out") as stage:
+        with run_phase(), StagedFolder(out, label="--out") as stage:
             _figure(res, stage.path(out / "fit.png"))
             write_json(stage.path(out / "fit.json"), {"data": str(args.data), "field": args.field, **res.to_dict()})
         print(f"wrote {out / 'fit.json'} and {out / 'fit.png'}")

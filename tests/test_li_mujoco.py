@@ -6,7 +6,8 @@ import pytest
 
 from mjofc.controllers.infinite_horizon import simulate_sde, solve_infinite_horizon
 from mjofc.models import li2018
-from mjofc.tasks.sim.li_mujoco import point_mass_plant, run_li_mujoco, single_joint_plant
+from mjofc.tasks.sim.li_mujoco import EulerModel, point_mass_plant, run_li_mujoco, single_joint_plant
+from mjofc.tasks.sim.runtime import Estimator
 
 
 @pytest.fixture(scope="module")
@@ -62,3 +63,24 @@ def test_bad_plant_for_the_policy(arm_policy):
     with pytest.raises(ValueError, match="outside the trial"):
         run_li_mujoco(arm_policy, single_joint_plant(), np.zeros(4), 0.1, 2, np.random.default_rng(0),
                       jumps=[(0.5, np.zeros(4))])
+
+
+def test_the_shared_estimator_runs_li_eq_2_7(arm_policy):
+    """The loop's controller half is runtime.Estimator on EulerModel: one update equals eq 2.7,
+    x̂ + (A* x̂ + B* u) dt + K_gated (dy − C* x̂ dt), with and without vision gated (K_vision = 0),
+    to rounding; and u = −L x̂."""
+    pol, dt, T = arm_policy, 1e-3, 5
+    rng = np.random.default_rng(0)
+    x0 = rng.standard_normal((T, pol.A_star.shape[0]))
+    u, dy = rng.standard_normal((T, 1)), rng.standard_normal((T, pol.C_star.shape[0])) * 1e-2
+    for off in ((), (li2018.VISION,)):
+        est = Estimator(EulerModel.of(pol, dt, x0), pol, T)
+        np.testing.assert_allclose(est.control(0), -x0 @ pol.L.T, rtol=1e-12)
+        mask = None
+        if off:
+            mask = np.ones(est.internal.p, bool)
+            mask[pol.columns[li2018.VISION]] = False
+        est.update(u, dy, 0, mask)
+        K = pol.gated_K(off)
+        expected = x0 + (x0 @ pol.A_star.T + u @ pol.B_star.T) * dt + (dy - x0 @ pol.C_star.T * dt) @ K.T
+        np.testing.assert_allclose(est.xhat, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())

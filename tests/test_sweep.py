@@ -69,7 +69,7 @@ def test_mjofc_sweep_writes_the_table_the_figure_and_its_arguments(tmp_path, cap
     argv = ["sweep", "point_mass_reach", "--grid", "field_gain=0,8", "--grid", "target=[(0.0, 0.15), (0.1, 0.1)]",
             "--opt", "duration=0.3", "--trials", "2", "--seed", "3", "--processes", "1", "--out", str(out)]
     assert main(argv) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["sweep.csv", "sweep.json", "sweep.png"]
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["sweep.csv", "sweep.json", "sweep.png"]
     table = pd.read_csv(out / "sweep.csv")
     assert len(table) == 4 and table["field_gain"].tolist() == [0, 0, 8, 8]
     assert table["target"].tolist() == ["(0.0, 0.15)", "(0.1, 0.1)"] * 2

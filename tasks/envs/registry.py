@@ -8,6 +8,7 @@ import inspect
 from dataclasses import dataclass
 from typing import Callable
 
+from . import reach_task as _reach_task  # noqa: F401  (adds the 'reach' task, any plant, to SUITE)
 from .suite import SUITE
 
 __all__ = ["names", "get", "load", "TaskEntry"]

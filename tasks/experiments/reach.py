@@ -16,7 +16,11 @@ Cost (dimensionless; every weight below is relative to the target term):
 * **stop** (s²/m²): ``stop`` × the mean of |v|² over the hold (v the hand's velocity): with
   the default 100, 0.1 m/s costs as much as the target's edge;
 * **posture** (rad⁻², m⁻² for slide joints): ``posture`` × the mean over the movement of
-  |q - q_start|² (for redundant arms, whose null space the task terms leave free);
+  |q - q_start|². The task terms leave a redundant arm's null space (a three-link arm's
+  wrist) to the effort alone, which barely curves it: the Gauss–Newton model of iterative LQG
+  is then nearly flat there and its steps overshoot. The default 1e-3 (a joint held 1 rad off
+  its start for the whole movement costs a thousandth of the target's edge) is enough for the
+  driver to converge in a few iterations; with 0 it converges slowly or not at all;
 * **effort** ((N·m)⁻² s⁻¹, N⁻² s⁻¹ for slide joints): ``effort`` × ∫|u|² dt, u the commanded
   actuator forces: with the default 1e-3, commanding 10 N·m on one joint for 0.1 s costs as
   much as the target's edge (a 10-cm reach in 0.5 s on the two-link arm needs peaks of about
@@ -55,7 +59,7 @@ from ...models.plant_path import PathLinearizer, rest_path, rollout, site_path
 from ...models.sensors import MotorNoise, SensorModel
 from .reaching import Reach, _hold_steps, _n_points, _steps
 
-__all__ = ["TaskReach", "ReachSetup", "build", "setup", "solve_setup", "DEFAULTS", "WEIGHT_UNITS", "SENSOR_SD", "lateral"]
+__all__ = ["TaskReach", "ReachSetup", "build", "setup", "solve_setup", "plan_metrics", "PlanMismatchWarning", "DEFAULTS", "WEIGHT_UNITS", "SENSOR_SD", "lateral"]
 
 #: The driver's convergence tolerances: the hand path (m) and the expected cost (relative).
 PATH_TOL, COST_TOL = 1e-5, 1e-5
@@ -64,7 +68,7 @@ PATH_TOL, COST_TOL = 1e-5, 1e-5
 SENSOR_SD = (0.005, 0.05, 0.5)
 
 DEFAULTS = dict(site="hand", target=(0.0, 0.1), duration=0.5, hold=0.1, target_size=(0.01, 0.01),
-                posture=0.0, stop=100.0, effort=1e-3, motor_noise=0.2, sensor_noise=1.0, delay=0.02,
+                posture=1e-3, stop=100.0, effort=0.1, motor_noise=0.2, sensor_noise=1.0, delay=0.02,
                 model_noise=0.2, relinearize=30)
 
 #: The unit and scale of every weight (module docstring), shown by ``mjofc list``.
@@ -251,8 +255,11 @@ def solve_setup(s: ReachSetup, **driver) -> TaskReach:
         policy = s.design(problem)
     else:
         driver = dict(dict(path_tol=PATH_TOL, cost_tol=COST_TOL), **driver)
+        metric = np.zeros((s.lqg0.n, s.lqg0.n))  # regularize the joint path, per rad²
+        qb = s.lqg0.blocks["qpos"]
+        metric[qb, qb] = np.eye(qb.stop - qb.start)
         result = ilqg(s.linearize, s.rollout, s.x0, s.u0, solve_fn=s.design, distance=s.distance,
-                      max_iter=s.passes, **driver)
+                      metric=metric, const=s.lqg0.blocks["const"].start, max_iter=s.passes, **driver)
         problem, policy = result.design_problem, result.policy
     lqg = s.linearize.model_of(problem)
     s.linearize.forget()
@@ -286,3 +293,40 @@ def _pair(name: str, value) -> tuple[float, float]:
     if v is None or v.shape != (2,) or not np.isfinite(v).all() or not np.all(v > 0):
         raise ValueError(f"{name} must be (along, across) half-widths > 0 in m; got {value!r}")
     return float(v[0]), float(v[1])
+
+
+#: A MuJoCo mean hand path farther than this from the plan (beyond 3 standard errors) is warned about (m).
+PLAN_TOLERANCE = 0.005
+
+
+class PlanMismatchWarning(UserWarning):
+    """The MuJoCo mean hand path departs from the planned one (:func:`plan_metrics`)."""
+
+
+def plan_metrics(reach, result) -> dict:
+    """``ilqg_iterations``, ``ilqg_converged`` (None: no driver) and ``plan_vs_plant_max_m``,
+    the largest distance between the planned mean hand path (``reach.plan``) and the mean over
+    the trials of ``result`` (a closed loop on MuJoCo) — {} for a reach without a plan. Warns
+    (:class:`PlanMismatchWarning`) when, with no perturbation acting, that distance exceeds
+    :data:`PLAN_TOLERANCE` by more than 3 standard errors of the mean path: the linear model the
+    controller was designed on does not describe the movement (a driver that did not converge,
+    a joint limit reached, a plant the conventions do not fit)."""
+    plan, site = getattr(reach, "plan", None), getattr(reach, "site", None)
+    if plan is None or site not in result.hand:
+        return {}
+    path = result.hand[site]
+    d = np.linalg.norm(path.mean(0) - plan, axis=1)
+    T = path.shape[0]
+    se = np.sqrt(path.var(axis=0, ddof=1).sum(axis=1) / T) if T > 1 else np.zeros(len(d))
+    run = reach.ilqg
+    out = {"ilqg_iterations": 0 if run is None else run.iterations,
+           "ilqg_converged": None if run is None else bool(run.converged), "plan_vs_plant_max_m": float(d.max())}
+    k = int(np.argmax(d - 3 * se))
+    perturbed = any(np.any(F) for F in result.perturbation.values())
+    if d[k] - 3 * se[k] > PLAN_TOLERANCE and not perturbed:
+        warnings.warn(PlanMismatchWarning(
+            f"the MuJoCo mean hand path departs from the plan by {1e3 * d[k]:.1f} mm at t = {result.t[k]:.3f} s "
+            f"(more than {1e3 * PLAN_TOLERANCE:g} mm beyond 3 s.e.): the controller's linear model does not describe "
+            f"this movement" + ("" if run is None or run.converged else " (iterative LQG did not converge)")),
+            stacklevel=2)
+    return out

@@ -26,11 +26,14 @@ __all__ = ["run_map", "progress", "scheduler_address"]
 
 def progress(iterable: Iterable, total: int, label: str = "", stream=None):
     """Yield from ``iterable`` with a tqdm progress bar on ``stream`` (default stderr), shown only
-    when that is a terminal and there is more than one item."""
+    when that is a terminal, progress is not silenced (:func:`.progress.set_quiet`) and there is
+    more than one item."""
     from tqdm import tqdm
 
+    from .progress import shown
+
     stream = sys.stderr if stream is None else stream
-    show = total > 1 and hasattr(stream, "isatty") and stream.isatty()
+    show = total > 1 and shown(stream)
     if not show:
         yield from iterable
         return

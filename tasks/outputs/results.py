@@ -339,6 +339,13 @@ class StagedFolder:
         self._outside.append((Path(tmp), final))
         return Path(tmp)
 
+    def drop(self, staged) -> None:
+        """Forget the file at ``staged`` (a path :meth:`path` gave) and remove what was written there."""
+        staged = Path(staged)
+        self._outside = [(tmp, final) for tmp, final in self._outside if tmp != staged]
+        if staged.is_file() or staged.is_symlink():
+            staged.unlink()
+
     def commit(self) -> Path:
         """Put everything in place (see the class); returns ``out``."""
         with _signals_held():

@@ -8,6 +8,12 @@ named numbers (``metrics``) and the paper's claims evaluated on them (``claims``
 claims, parameters) whole or not at all: it replaces an earlier ``OUT`` only when the
 reproduction has finished. Tests run the same functions at reduced trial counts and assert the
 same claims.
+
+A run at fewer trials than the reproduction's stated minimum (``min_trials=`` of
+:func:`reproduction`; by default a tenth of its own trial count, at least 10, and 1 for a
+reproduction of one deterministic trial) is not judged: its numbers and claims are written as
+computed, with ``"judged": false``, and the command line reports its claims as "not judged"
+rather than held or failed.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from typing import Callable
 
 import numpy as np
 
+from ...controllers.errors import run_phase
 from ..outputs.results import save_figure, write_json
 
 __all__ = ["Claim", "KINDS", "paper", "check", "departure", "tally", "summary_line", "Context", "Result", "reproduction", "names", "get", "run", "OUTPUTS"]
@@ -155,6 +162,14 @@ class Reproduction:
     trials: int
     fn: Callable
     plants: tuple = ("linear",)
+    min_trials: int | None = None
+
+    @property
+    def minimum_trials(self) -> int:
+        """The fewest trials its claims are judged from (see the module docstring)."""
+        if self.min_trials is not None:
+            return int(self.min_trials)
+        return 1 if self.trials <= 1 else max(10, self.trials // 10)
 
 
 @dataclass
@@ -165,6 +180,7 @@ class Result:
     figures: list
     out: Path
     seconds: float
+    judged: bool = True  # False: fewer trials than the reproduction's minimum; claims not judged
 
     @property
     def all_held(self) -> bool:
@@ -175,12 +191,13 @@ class Result:
 _REGISTRY: dict[str, Reproduction] = {}
 
 
-def reproduction(name: str, *, title: str, source: str, trials: int, plants=("linear",)):
-    """Register a reproduction function under ``name``."""
+def reproduction(name: str, *, title: str, source: str, trials: int, plants=("linear",),
+                 min_trials: int | None = None):
+    """Register a reproduction function under ``name`` (``min_trials``: see the module docstring)."""
     def deco(fn):
         if name in _REGISTRY:
             raise ValueError(f"reproduction {name!r} registered twice")
-        _REGISTRY[name] = Reproduction(name, title, source, trials, fn, tuple(plants))
+        _REGISTRY[name] = Reproduction(name, title, source, trials, fn, tuple(plants), min_trials)
         return fn
     return deco
 
@@ -221,15 +238,18 @@ def run(name: str, out, *, trials: int | None = None, seed: int = 0, plant: str 
     with StagedFolder(out, OUTPUTS) as stage:  # checks ``out`` before anything runs
         ctx = Context(out=stage.folder, trials=int(trials or rep.trials), seed=int(seed), plant=plant, quick=quick)
         t0 = time.perf_counter()
-        metrics, claims = rep.fn(ctx)
+        with run_phase():  # the input is checked: what fails from here on is not bad input
+            metrics, claims = rep.fn(ctx)
         seconds = time.perf_counter() - t0
+        judged = ctx.trials >= rep.minimum_trials
         write_json(stage.folder / "metrics.json", {
             "reproduction": name, "title": rep.title, "source": rep.source,
             "trials": ctx.trials, "seed": ctx.seed, "plant": plant,
+            "judged": judged, "min_trials": rep.minimum_trials,
             "metrics": metrics,
             "claims": [c.to_dict() for c in claims],
             "summary": tally(claims),
             "figures": [p.name for p in ctx.figures], "seconds": round(seconds, 2),
         })
     figures = [out / p.relative_to(stage.folder) for p in ctx.figures]  # where they are now
-    return Result(name, metrics, claims, figures, out, seconds)
+    return Result(name, metrics, claims, figures, out, seconds, judged)

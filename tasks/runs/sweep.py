@@ -107,13 +107,14 @@ def _check(task: str, grid, options: dict, trials, seed) -> dict:
 
 
 def _grid_point(job) -> dict:
-    """Run one grid point; its scalar metrics (a worker's function: module level, picklable)."""
+    """Run one grid point; its scalar metrics, numbers and words such as ``invalid_reason`` (a
+    worker's function: module level, picklable)."""
     from .task_run import run_task
 
     task, options, trials, seed = job
     metrics = run_task(task, None, trials=trials, seed=seed, options=options).metrics
     return {k: v for k, v in metrics.items()
-            if k not in _NOT_METRICS and (v is None or isinstance(v, (bool, numbers.Real)))}
+            if k not in _NOT_METRICS and (v is None or isinstance(v, (bool, numbers.Real, str)))}
 
 
 def sweep(task: str, grid, *, trials: int = 100, seed: int = 0, options: dict | None = None,

@@ -9,12 +9,14 @@ environment episode by episode (see ``tests/test_suite.py``).
 An output folder is written whole or not at all (:class:`mjofc.tasks.outputs.results.StagedFolder`): the
 files go to a fresh hidden sibling folder that replaces the earlier folder at the end, so a run
 that fails midway leaves the earlier folder as it was, never new files beside stale ones. The destinations are
-checked (:func:`check_outputs`) before anything is simulated.
+checked (:func:`check_outputs`) before anything is simulated. :func:`run_task` returns the run
+(:class:`TaskRun`: the metrics with the trials and the environment), with or without a folder.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -23,7 +25,8 @@ import numpy as np
 from ...controllers._checks import positive_float
 from ...controllers.linear_sim import moments
 from ..analysis.reach_metrics import mean_se, reach_metrics
-from ..sim.closed_loop import ClosedLoopResult, run_closed_loop
+from ...controllers.errors import BadInput, run_phase
+from ..sim.closed_loop import ClosedLoopResult, invalid_reason, run_closed_loop
 from ..outputs.results import (StagedFolder, check_creatable, check_output_folder, save_figure, save_trials,
                                to_jsonable, write_json)
 
@@ -32,6 +35,7 @@ __all__ = ["run_task", "TaskRun", "world_targets", "summarize", "check_outputs",
 # what run_task writes into its folder (name patterns); a folder holding anything else is refused
 RUN_OUTPUTS = ("trials.npz", "metrics.json", "*.png", "*.mp4", "*.gif", "*.rrd")
 VIDEO_SUFFIXES = (".mp4", ".gif")
+MAX_FRAME_SECONDS = 60.0  # a video frame (one simulation step slowed down) lasts at most this long
 
 
 # --- output destinations (the folder mechanism: mjofc.tasks.outputs.results) -------------------------
@@ -54,6 +58,24 @@ def check_outputs(out, *, video=None, rerun=None, prefix: str = "") -> None:
         _check_output_file(f"{prefix}video", video, VIDEO_SUFFIXES)
     if rerun is not None:
         _check_output_file(f"{prefix}rerun", rerun, (".rrd",))
+    _check_no_overlap(out, {f"{prefix}video": video, f"{prefix}rerun": rerun}, f"{prefix}out")
+
+
+def _check_no_overlap(out, files: dict, out_label: str) -> None:
+    """No file destination is the results folder, a folder above it, or another destination
+    (compared by real place: a link names what it points to)."""
+    real_out = Path(os.path.realpath(out))
+    seen = {}
+    for label, path in files.items():
+        if path is None:
+            continue
+        real = Path(os.path.realpath(path))
+        if real == real_out or real in real_out.parents:
+            raise BadInput(f"{label} {str(path)!r} and {out_label} {str(out)!r} overlap (the folder would replace the "
+                           f"file); give the {label.lstrip('-')} a name inside the folder or elsewhere")
+        if real in seen:
+            raise BadInput(f"{label} and {seen[real]} are the same file {str(path)!r}; give each its own name")
+        seen[real] = label
 
 
 def world_targets(env, result: ClosedLoopResult) -> np.ndarray:
@@ -106,6 +128,9 @@ def summarize(env, result: ClosedLoopResult) -> dict:
     for h in hands:
         if f"{h}_peak_speed_m_s" not in metrics:  # a hand without a target of its own
             metrics[f"{h}_peak_speed_m_s"] = float(np.linalg.norm(result.hand_vel[h].mean(0), axis=1).max())
+    from ..experiments.reach import plan_metrics  # iterative LQG: the driver's verdict, plan against plant
+
+    metrics.update(plan_metrics(env.task.reach, result))
     return metrics
 
 
@@ -184,7 +209,11 @@ def run_task(name: str, out=None, *, trials: int = 100, seed: int = 0, video=Non
     Returns a :class:`TaskRun`: the metrics (also written to ``out/metrics.json``, with the paths
     written under ``files``), the trials and the environment. The destinations are checked first
     (:func:`check_outputs`); the folder ``out`` is replaced as a whole at the end
-    (:class:`StagedFolder`): a failure leaves the earlier folder as it was.
+    (:class:`StagedFolder`): a failure leaves the earlier folder as it was. ``metrics["valid"]``
+    says whether the trials stayed where the linear model means anything (else
+    ``metrics["invalid_reason"]`` says why, see :func:`~mjofc.tasks.sim.closed_loop.invalid_reason`);
+    a video that could not be rendered leaves the other results written and its error under
+    ``metrics["video_error"]``.
     """
     from ..envs.registry import load
 
@@ -199,15 +228,23 @@ def run_task(name: str, out=None, *, trials: int = 100, seed: int = 0, video=Non
                          "option 'seed' (that seeds the environment's own episodes only); drop --opt seed")
     env = load(name, **options)
     task = env.task
-    res = run_closed_loop(task.lqg, task.reach.model, task.policy, trials, np.random.default_rng(seed),
-                          perturbations=task.perturbations, gates=task.gates, jumps=task.jumps,
-                          meta={"task": name, "options": option_values(options), "seed": seed})
-    metrics = {"task": name, "options": option_values(options), "seed": seed, **summarize(env, res)}
-    if out is None:
-        return TaskRun(name, res, metrics, env)
-    out = Path(out)
-    with StagedFolder(out, RUN_OUTPUTS) as stage:
-        _write_outputs(stage, env, res, name, trials, seed, video, rerun, ghosts, metrics, slowdown)
+    if video is not None:  # what can be checked of the video before anything is simulated
+        frame = float(task.reach.model.opt.timestep) * float(slowdown)
+        if frame > MAX_FRAME_SECONDS:
+            raise BadInput(f"slowdown {slowdown:g} would show each {task.reach.model.opt.timestep:g}-s simulation step for "
+                           f"{frame:.3g} s of video (at most {MAX_FRAME_SECONDS:g} s); give a smaller --slowdown")
+    with run_phase():  # the input is checked: what fails from here on is not bad input
+        res = run_closed_loop(task.lqg, task.reach.model, task.policy, trials, np.random.default_rng(seed),
+                              perturbations=task.perturbations, gates=task.gates, jumps=task.jumps,
+                              meta={"task": name, "options": option_values(options), "seed": seed})
+        metrics = {"task": name, "options": option_values(options), "seed": seed, **summarize(env, res)}
+        reason = invalid_reason(res, metrics["expected_cost_linear_model"])
+        metrics["valid"], metrics["invalid_reason"] = reason is None, reason
+        if out is None:
+            return TaskRun(name, res, metrics, env)
+        out = Path(out)
+        with StagedFolder(out, RUN_OUTPUTS) as stage:
+            _write_outputs(stage, env, res, name, trials, seed, video, rerun, ghosts, metrics, slowdown)
     return TaskRun(name, res, metrics, env, out)
 
 
@@ -232,9 +269,15 @@ def _write_outputs(stage: StagedFolder, env, res: ClosedLoopResult, name: str, t
         from ..outputs.render import render_trials
         # one cursor at the mean of the hands (bimanual, one cursor): draw it, it is what is controlled
         cursor = hand_pos.mean(axis=2) if len(hands) > 1 and targets.shape[2] == 1 else None
-        render_trials(task.reach.model, res.qpos, stage.path(video), t=res.t, targets=targets, markers=cursor,
-                      forces=forces, ghosts=min(ghosts, trials - 1), hand_sites=hands, slowdown=slowdown)
-        files["video"] = str(video)
+        staged = stage.path(video)
+        try:  # a rendering failure keeps the other results: reported under "video_error"
+            render_trials(task.reach.model, res.qpos, staged, t=res.t, targets=targets, markers=cursor,
+                          forces=forces, ghosts=min(ghosts, trials - 1), hand_sites=hands, slowdown=slowdown)
+            files["video"] = str(video)
+        except Exception as exc:  # noqa: BLE001 - any failure of the renderer or its GL backend
+            stage.drop(staged)
+            text = " ".join(str(exc).split()) or type(exc).__name__
+            metrics["video_error"] = f"{type(exc).__name__}: {text}"
     if rerun is not None:
         from ..outputs.rerun_log import log_trials
         L = np.asarray(task.policy.L)

@@ -23,16 +23,18 @@ import mujoco.batch
 import numpy as np
 
 from ...controllers._threads import one_blas_thread
+from ...controllers.errors import BadInput, RuntimeFailure, check_memory
 from ...controllers.linear_sim import realized_cost
 from ...models.lqg_model import LQGModel
 from .perturbations import Perturbation
 from .runtime import (Estimator, Gate, PlantArrays, Sensorimotor, TargetJump, check_gates, check_jumps,
                       check_perturbations, gate_mask, lqg_state)
 
-__all__ = ["ClosedLoopResult", "SimulationDiverged", "Gate", "TargetJump", "run_closed_loop"]
+__all__ = ["ClosedLoopResult", "SimulationDiverged", "Gate", "TargetJump", "run_closed_loop", "check_model_matches",
+           "invalid_reason", "VALID_COST_FACTOR", "MAX_HAND_SPEED"]
 
 
-class SimulationDiverged(FloatingPointError):
+class SimulationDiverged(RuntimeFailure, FloatingPointError):
     """The MuJoCo simulation produced a non-finite state; names the trial and the step."""
 
 
@@ -119,6 +121,77 @@ def _first_broken(qvel, clock, time: float, dt: float) -> int | None:
     return int(np.argmax(broken)) if broken.any() else None
 
 
+def check_model_matches(lqg: LQGModel, model: mujoco.MjModel) -> None:
+    """``model`` is the MJCF plant ``lqg`` was linearized from: the same dimensions (nq, nv, na,
+    nu, sensor data), the sensors ``lqg`` reads under the same names at the same rows, and the
+    same time step; else :class:`~mjofc.controllers.errors.BadInput` naming the mismatch."""
+    lin = lqg.lin
+    dims = (("nq", model.nq, lin.qpos0.size), ("nv", model.nv, lin.qvel0.size), ("na", model.na, lin.act0.size),
+            ("nu", model.nu, lin.ctrl0.size), ("sensor values", model.nsensordata, lin.s0.size))
+    bad = [f"{k} {a} where the LQG model has {b}" for k, a, b in dims if a != b]
+    names = {model.sensor(i).name: i for i in range(model.nsensor)}
+    for name, rows in lqg.sensor_index.items():
+        if name not in names:
+            bad.append(f"no sensor {name!r}")
+            continue
+        i = names[name]
+        adr, dim = int(model.sensor_adr[i]), int(model.sensor_dim[i])
+        if not np.array_equal(np.arange(adr, adr + dim), rows):
+            bad.append(f"sensor {name!r} at rows {adr}..{adr + dim - 1} where the LQG model reads "
+                       f"{int(rows[0])}..{int(rows[-1])}")
+    if not np.isclose(model.opt.timestep, lqg.dt, rtol=1e-9, atol=0.0):
+        bad.append(f"time step {model.opt.timestep:g} s where the LQG model has {lqg.dt:g} s")
+    if bad:
+        raise BadInput(f"the MuJoCo model does not match the LQG model: {'; '.join(bad[:4])}"
+                       + (f" (and {len(bad) - 4} more)" if len(bad) > 4 else "")
+                       + "; simulate the model the LQG model was built from")
+
+
+def _bytes_needed(lqg: LQGModel, internal: LQGModel, model: mujoco.MjModel, T: int, N: int, batch: bool) -> float:
+    """Memory of a run: the (trials, time) records (plant state, commands, readings, x̂ u y, the
+    delay states, and the true state x and its cost derived afterwards) and, unless a batch is
+    given, the batch's simulations (MuJoCo's per-simulation buffer, ``model.nbuffer``; the rest
+    of its arena is touched only in part)."""
+    floats = (model.nq + model.nv + model.na + 2 * model.nu + model.nsensordata + internal.n + internal.m + internal.p
+              + 4 * lqg.n + lqg.p + lqg.m)
+    return 8.0 * T * N * floats + (T * float(model.nbuffer) if batch else 0.0)
+
+
+#: A run whose mean realized cost exceeds this multiple of the linear model's expected cost is
+#: not valid (see :func:`invalid_reason`).
+VALID_COST_FACTOR = 1e6
+#: Hands faster than this (m/s, the speed of sound in air) are outside any movement these plants make.
+MAX_HAND_SPEED = 343.0
+
+
+def invalid_reason(result: "ClosedLoopResult", expected_cost: float | None) -> str | None:
+    """Why a finished run left the region where its linear model means anything, or None.
+
+    Two criteria, each one that a run whose plant behaves as its linearization cannot trip:
+
+    * the mean realized cost exceeds :data:`VALID_COST_FACTOR` (10⁶) times ``expected_cost``,
+      the linear model's prediction for the plant's noise. Where the linear model holds, that
+      is the cost's mean, so by Markov's inequality (the cost is non-negative) the chance of a
+      mean that large is at most 10⁻⁶, whatever the noise and the number of trials; deviations
+      10³ times the predicted ones are left. Perturbations the controller does not know (force
+      fields, target jumps) raise the cost by 10 to 10³ times in the registered tasks.
+    * a hand moves faster than :data:`MAX_HAND_SPEED` (343 m/s) in some trial: the plants here
+      are arms, point masses and poles moving at a few m/s.
+    """
+    if expected_cost is not None and result.cost is not None and expected_cost > 0:
+        ratio = float(result.cost.mean()) / float(expected_cost)
+        if ratio > VALID_COST_FACTOR:
+            return (f"the mean realized cost is {ratio:.3g} times the linear model's expected cost (more than "
+                    f"{VALID_COST_FACTOR:g}): the trajectories left the region where the linearization holds")
+    for site, v in result.hand_vel.items():
+        speed = np.linalg.norm(v, axis=-1)
+        if speed.max() > MAX_HAND_SPEED:
+            trial, step = np.unravel_index(int(np.argmax(speed)), speed.shape)
+            return (f"hand {site!r} reaches {speed.max():.3g} m/s (trial {trial}, step {step}; above "
+                    f"{MAX_HAND_SPEED:g} m/s): the simulation left any plausible movement")
+    return None
+
+
 def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int, rng: np.random.Generator, *,
                     n_steps: int | None = None, perturbations: tuple[Perturbation, ...] = (),
                     gates: tuple[Gate, ...] = (), jumps: tuple[TargetJump, ...] = (), hand_sites: tuple[str, ...] | None = None,
@@ -134,12 +207,21 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
     ``batch``: a persistent ``mujoco.batch.Batch`` of ``model`` with ``n_trials`` simulations to
     reuse (it is reset here), e.g. across the conditions of an experiment.
     Raises :class:`SimulationDiverged` naming the trial and step when the state becomes
-    non-finite (NaN or inf), and ``ValueError`` when the policy and the model do not match.
+    non-finite (NaN or inf), ``ValueError`` when the policy, the LQG model and the MuJoCo model
+    do not match (:func:`check_model_matches`), and
+    :class:`~mjofc.controllers.errors.TooLarge` before allocating a run that needs more memory
+    than is available.
     """
     internal = lqg if internal is None else internal
     if not isinstance(rng, np.random.Generator):
         raise TypeError("rng must be a numpy.random.Generator")
     T = _count("n_trials", n_trials, 1)
+    check_model_matches(lqg, model)
+    L = getattr(policy, "L", None)  # the steps, for the memory estimate before anything is allocated
+    steps = n_steps if isinstance(n_steps, (int, np.integer)) else np.shape(L)[0] + 1 if np.ndim(L) == 3 else None
+    if steps is not None and steps >= 2:
+        check_memory(_bytes_needed(lqg, internal, model, T, int(steps), batch is None),
+                     f"{T} trials of {int(steps)} steps", "run fewer trials or shorter ones")
     est = Estimator(internal, policy, T)
     body = Sensorimotor(lqg, model, T, perturbations=perturbations, hand_sites=hand_sites)
     if n_steps is None:
