@@ -1,40 +1,45 @@
-"""Iterative LQG with a line search on the expected cost (Todorov & Li 2005; Tassa, Erez &
-Todorov 2012).
+"""Iterative LQG that makes progress on every iteration: a line search on the expected cost and
+an adaptive Levenberg–Marquardt regularization (Todorov & Li 2005; Tassa, Erez & Todorov 2012).
 
 A nonlinear plant linearized along a nominal path (x̄, ū) — the states (N, n) and commands
-(N-1, m) of a noise-free run — is a time-varying LQG problem P(x̄, ū) (dynamics A[t] and the
-Gauss–Newton quadratic of a nonlinear cost, both exact *at* the path, the affine parts carried
-by a constant state). Solving it and taking the linear model's predicted mean path as the next
-nominal is the plain relinearization (:func:`plain_passes`). On a redundant arm it can
-oscillate: the linear model is good only near the path it was made on, the solution jumps far
-from it, and the next linearization undoes the jump.
+(N-1, m) of a noise-free run — is a time-varying LQG problem P(x̄, ū): the dynamics A[t] and
+the Gauss–Newton quadratic of a nonlinear cost, both exact *at* the path (the affine parts
+carried by a constant state). Solving it and taking the linear model's predicted mean path as
+the next nominal is the plain relinearization (:func:`plain_passes`). It can oscillate: the
+model is good only near the path it was made on; where it is nearly flat (the null space of a
+redundant arm, which only the effort curves) its solution jumps far, and the next
+linearization undoes the jump — a three-link arm's wrist flips from one side to the other.
 
-:func:`ilqg` makes every iteration a step that decreases the expected cost:
+:func:`ilqg` iterates from a real path, the plant's noise-free run (``rollout``), and
 
-1. solve P(x̄, ū) for the optimal gains L*, K* (:func:`mjofc.controllers.lqg.solve_finite_horizon`);
-2. line search on the feedforward change (Todorov & Li 2005, §4, "line search"): the policy
-   u[t] = ū[t] + α k[t] - L*[t] (x[t] - x̄[t]), k[t] = -L*[t] x̄[t] - ū[t] — in the fixed
-   coordinates, u = -L* x + l with l[t] = (1 - α)(ū[t] + L*[t] x̄[t]). α = 1 is the plain
-   step, α = 0 reproduces the nominal path exactly (whatever the gains). For α = 1, 1/2,
-   1/4, ... the policy is run on the plant (``rollout``, noise-free), the plant is linearized
-   along that run, and the policy's exact expected cost on that linearization
-   (:func:`mjofc.controllers.linear_sim.moments`, whose cost terms are the true cost at the
-   run's own path) is compared with that of α = 0 (the new gains on the old path); the first
-   α that lowers it is taken (the backtracking of Tassa et al. 2012, §II-F, without their
-   expected-reduction ratio; after a rejected α the next is the minimizer of the parabola
-   through the measure there and the model's slope at 0, within [0.1, 0.5] α). For α small enough the step stays where the linearization is
-   accurate and the cost falls unless the path is already stationary, so each iteration makes
-   progress;
-3. converged when a full step (α = 1) changes the path by at most ``path_tol`` (``distance``,
-   e.g. metres of hand path) and the expected cost by at most ``cost_tol`` (relative to the
-   new gains on the old path): the path is then a fixed point of the relinearization and the
-   policy is the LQG optimum of the plant linearized along it. A path that no step improves
-   and that a full step moves by at most ``path_tol`` is stationary: converged too.
+1. solves P(x̄, ū) for the gains L*, K* (:func:`mjofc.controllers.lqg.solve_finite_horizon`),
+   with μ (x - x̄)' M (x - x̄) added to every Q[t] when μ > 0 (``metric`` M): a proximal term
+   that shortens the step where the model is wrong — the regularization of the next state
+   that Tassa et al. (2012, §II-F) prefer to a control-Hessian one;
+2. searches on the feedforward change (Todorov & Li 2005, §4): the policy
+   u = ū + α k - L* (x - x̄), k = -L* x̄ - ū, i.e. u = -L* x + l with
+   l[t] = (1 - α)(ū[t] + L*[t] x̄[t]); α = 1 is the full step, α = 0 reproduces the nominal
+   exactly. Each α is run on the plant and measured by :func:`merit`: the expected cost the
+   model predicts for the policy, its mean-path part replaced by the true cost of the run.
+   The first α, from 1 down, whose measure is below that of α = 0 is taken; after a
+   rejection the next α minimizes the parabola through the measures (safeguarded quadratic
+   interpolation, Nocedal & Wright 2006, §3.5). The (regularized) model's cost falls
+   monotonically from α = 0 to 1, the run departs from the model only at second order in α,
+   and the regularization's mean part has no slope at α = 0; so unless the path is
+   stationary a small enough α lowers the measure: every iteration makes progress;
+3. adapts μ by the trust-region rule on ρ, the full step's measured decrease over the
+   model's (Nocedal & Wright 2006, §4.1): more where ρ < 1/4 (at least the μ that gives the
+   model the measured curvature along the step), a third less where ρ > 3/4, 0 below
+   ``mu_min``; when no α is accepted μ grows and the step is solved again;
+4. has converged when an unregularized full step changes the path by at most ``path_tol``
+   (``distance``, e.g. metres of hand path) and the measure by at most ``cost_tol``
+   (relative): the path is then a fixed point of the relinearization and the policy the LQG
+   optimum of the plant linearized along it.
 
-It reports every iteration (:class:`ILQGIteration`: expected cost, path change, step α,
-line-search tries) and warns (:class:`ILQGWarning`) or raises
-(:class:`~mjofc.controllers.lqg.ConvergenceError`) when it stops without converging: at
-``max_iter``, or when no step of at least ``min_step`` lowers the cost away from a fixed point.
+Every iteration is reported (:class:`ILQGIteration`: expected cost, path change, step α,
+line-search tries, μ); when it stops without converging — at ``max_iter``, or when no step
+lowers the cost even at the largest μ — it warns (:class:`ILQGWarning`) or raises
+(:class:`~mjofc.controllers.lqg.ConvergenceError`), and the result says so (``converged``).
 """
 
 from __future__ import annotations

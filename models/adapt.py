@@ -197,8 +197,8 @@ def _adapt(spec: mujoco.MjSpec, m: mujoco.MjModel, site: str, tau_given: bool) -
     pairs = collision_pairs(m, limit=50)
     if pairs:
         spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        notes.append(f"contacts disabled ({len(pairs)}{'+' if len(pairs) >= 50 else ''} geom pair(s) could collide; "
-                     "the linearization does not model contact)")
+        notes.append(f"contacts disabled ({len(pairs)}{'+' if len(pairs) >= 50 else ''} geom pair(s) could collide, "
+                     "and the linearization does not model contact)")
     limited = [m.joint(j).name for j in range(m.njnt) if m.jnt_limited[j]]
     if limited:
         notes.append(f"joint range limit(s) kept on {', '.join(limited)}: the linear model knows nothing of them, "

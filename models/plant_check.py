@@ -141,7 +141,7 @@ def check(model, site: str | None = HAND_SITE) -> list[str]:
     sites = [m.site(i).name for i in range(m.nsite)]
     if site is not None and site not in sites:
         problems.append(f"no site {site!r} (the hand): sites in this model: {', '.join(s for s in sites if s) or 'none'}")
-    problems += _sensor_problems(m, sites if site is None else [site] if site in sites else [])
+    problems += _sensor_problems(m, [site] if site in sites else [])
     return problems
 
 

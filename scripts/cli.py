@@ -183,9 +183,9 @@ def _cmd_reproduce(args) -> int:
         raise UsageError(f"--out {str(out)!r} exists and is not a folder")
     chosen, skipped = _select(args.names, args.plant)
     try:  # every destination checked before anything runs
-        check_report(out, label="--out")
         for name in chosen:
             check_output_folder(out / name, reproductions.OUTPUTS, label="--out folder")
+        check_report(out, label="--out")
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     if skipped:

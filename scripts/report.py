@@ -85,6 +85,11 @@ def _info(result) -> dict:
     return info
 
 
+def _judged(result) -> bool:
+    """False for a run at fewer trials than its reproduction's minimum: claims "not judged"."""
+    return getattr(result, "judged", True)
+
+
 def _rel(path, out_dir: Path) -> str:
     return Path(os.path.relpath(Path(path).resolve(), out_dir.resolve())).as_posix()
 
@@ -94,15 +99,15 @@ def _md_cell(text: str) -> str:
 
 
 def _markdown(out_dir: Path, results: Sequence, not_run: Sequence[str]) -> str:
-    n_claims = sum(len(r.claims) for r in results)
-    n_held = sum(c.held for r in results for c in r.claims)
+    n_claims = sum(len(r.claims) for r in results if _judged(r))
+    n_held = sum(c.held for r in results if _judged(r) for c in r.claims)
     lines = ["# mjofc reproductions", "",
              f"{len(results)} reproduction(s); {n_held} of {n_claims} claims held.", ""]
     if not_run:
         lines += [f"**Not run (the run stopped early):** {', '.join(not_run)}", ""]
     lines += ["| reproduction | claims held | seconds |", "|---|---|---|"]
     for r in results:
-        held = sum(c.held for c in r.claims)
+        held = sum(c.held for c in r.claims) if _judged(r) else "not judged"
         lines.append(f"| [{r.name}](#{r.name}) | {held}/{len(r.claims)} | {r.seconds:.1f} |")
     lines.append("")
     for r in results:
@@ -114,7 +119,7 @@ def _markdown(out_dir: Path, results: Sequence, not_run: Sequence[str]) -> str:
         lines += [f"Run: {', '.join(params + [f'{r.seconds:.1f} s'])}", ""]
         lines += ["### Claims", ""]
         for c in r.claims:
-            mark = "held" if c.held else "FAILED"
+            mark = ("held" if c.held else "FAILED") if _judged(r) else "not judged"
             lines.append(f"- **[{mark}]** {c.text}" + (f" — {c.detail}" if c.detail else ""))
         lines.append("")
         if r.figures:
@@ -137,8 +142,8 @@ code{font-size:90%}"""
 
 def _html(out_dir: Path, results: Sequence, not_run: Sequence[str]) -> str:
     e = html.escape
-    n_claims = sum(len(r.claims) for r in results)
-    n_held = sum(c.held for r in results for c in r.claims)
+    n_claims = sum(len(r.claims) for r in results if _judged(r))
+    n_held = sum(c.held for r in results if _judged(r) for c in r.claims)
     parts = ["<!DOCTYPE html>", "<html><head><meta charset=\"utf-8\">",
              "<title>mjofc reproductions</title>", f"<style>{_CSS}</style></head><body>",
              "<h1>mjofc reproductions</h1>",
@@ -147,7 +152,7 @@ def _html(out_dir: Path, results: Sequence, not_run: Sequence[str]) -> str:
         parts.append(f"<p><b>Not run (the run stopped early):</b> {e(', '.join(not_run))}</p>")
     parts.append("<table><tr><th>reproduction</th><th>claims held</th><th>seconds</th></tr>")
     for r in results:
-        held = sum(c.held for c in r.claims)
+        held = sum(c.held for c in r.claims) if _judged(r) else "not judged"
         parts.append(f"<tr><td><a href=\"#{e(r.name)}\">{e(r.name)}</a></td>"
                      f"<td>{held}/{len(r.claims)}</td><td>{r.seconds:.1f}</td></tr>")
     parts.append("</table>")
@@ -160,7 +165,7 @@ def _html(out_dir: Path, results: Sequence, not_run: Sequence[str]) -> str:
         parts.append(f"<p>Run: {e(', '.join(params + [f'{r.seconds:.1f} s']))}</p>")
         parts.append("<h3>Claims</h3><ul>")
         for c in r.claims:
-            cls, mark = ("held", "held") if c.held else ("failed", "FAILED")
+            cls, mark = (("held", "held") if c.held else ("failed", "FAILED")) if _judged(r) else ("", "not judged")
             detail = f" — {e(c.detail)}" if c.detail else ""
             parts.append(f"<li><span class=\"{cls}\">[{mark}]</span> {e(c.text)}{detail}</li>")
         parts.append("</ul>")

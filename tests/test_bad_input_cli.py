@@ -22,13 +22,13 @@ from cli_helpers import one_error_line
 
 
 def _snapshot(folder) -> dict:
-    """{name: bytes} of the files in ``folder``."""
+    """{name: bytes} of the files in ``folder`` (its manifest included)."""
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
 
 
 def _no_leftovers(parent) -> None:
-    """No staging folder or temporary file is left beside the results."""
-    hidden = [p.name for p in parent.iterdir() if p.name.startswith(".")]
+    """No staging folder or temporary file is left beside the results (a manifest is no leftover)."""
+    hidden = [p.name for p in parent.iterdir() if p.name.startswith(".") and p.name != results.MANIFEST]
     assert not hidden, hidden
 
 
@@ -156,7 +156,7 @@ def test_run_refuses_a_folder_with_other_files(tmp_path, capsys, no_simulation):
     (out / "notes.txt").write_text("mine")
     assert main(["run", "point_mass_reach", "--trials", "2", "--out", str(out)]) == 2
     line = one_error_line(capsys)
-    assert "holds files that are not results of this command (notes.txt)" in line
+    assert "holds files that mjofc did not write there (first: notes.txt)" in line
     assert "move them away or give another folder" in line
     assert (out / "notes.txt").read_text() == "mine"
 
@@ -166,7 +166,7 @@ def test_run_failing_midway_leaves_the_earlier_folder(tmp_path, capsys, monkeypa
     out, rec = tmp_path / "o", tmp_path / "rec.rrd"  # the recording outside the folder
     assert main(["run", "point_mass_reach", "--trials", "2", "--out", str(out), "--rerun", str(rec)]) == 0
     before, rec_before = _snapshot(out), rec.read_bytes()
-    assert set(before) == {"trials.npz", "metrics.json", "hand_paths.png"}
+    assert set(before) == {"trials.npz", "metrics.json", "hand_paths.png", results.MANIFEST}
     capsys.readouterr()
 
     def full_disk(path, data):
@@ -174,7 +174,7 @@ def test_run_failing_midway_leaves_the_earlier_folder(tmp_path, capsys, monkeypa
 
     monkeypatch.setattr(experiment, "write_json", full_disk)  # the last file: everything else is written
     assert main(["run", "point_mass_reach", "--trials", "2", "--seed", "7", "--out", str(out),
-                 "--rerun", str(rec)]) == 2  # not 1: that says "a claim failed"
+                 "--rerun", str(rec)]) == 3  # a runtime failure: not 1 ("a claim failed"), not 2 (bad input)
     assert "No space left on device" in one_error_line(capsys)
     assert _snapshot(out) == before and rec.read_bytes() == rec_before
     _no_leftovers(tmp_path)
@@ -185,7 +185,8 @@ def test_run_replaces_the_folder_whole(tmp_path, capsys):
     assert main(["run", "point_mass_reach", "--trials", "2", "--out", str(out), "--rerun", str(out / "r.rrd")]) == 0
     assert (out / "r.rrd").is_file()
     assert main(["run", "point_mass_reach", "--trials", "2", "--seed", "7", "--out", str(out)]) == 0
-    assert {p.name for p in out.iterdir()} == {"trials.npz", "metrics.json", "hand_paths.png"}  # no stale r.rrd
+    assert {p.name for p in out.iterdir()} == {"trials.npz", "metrics.json", "hand_paths.png",
+                                               results.MANIFEST}  # no stale r.rrd
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["seed"] == 7 and metrics["files"]["trials"] == str(out / "trials.npz")
     assert json.loads(str(np.load(out / "trials.npz")["meta"]))["seed"] == 7
@@ -240,12 +241,15 @@ def test_reproduce_failing_midway_leaves_the_earlier_folder(tmp_path, capsys, mo
     assert main(["reproduce", "fake-rep", "--out", str(tmp_path)]) == 0
     folder = tmp_path / "fake-rep"
     before = _snapshot(folder)
-    assert set(before) == {"line.png", "metrics.json"}
+    assert set(before) == {"line.png", "metrics.json", results.MANIFEST}
     capsys.readouterr()
 
-    _fake_reproduction(monkeypatch, fail=True)
-    assert main(["reproduce", "fake-rep", "--seed", "3", "--out", str(tmp_path)]) == 2
-    assert "broken on purpose" in one_error_line(capsys)
+    _fake_reproduction(monkeypatch, fail=True)  # a ValueError inside a reproduction is a bug, not bad input
+    assert main(["reproduce", "fake-rep", "--seed", "3", "--out", str(tmp_path)]) == 4
+    line = one_error_line(capsys)
+    assert "internal error, a bug of mjofc (ValueError: broken on purpose)" in line
+    assert f"the traceback is in {tmp_path / 'mjofc-error.log'}" in line
+    assert "Traceback" in (tmp_path / "mjofc-error.log").read_text()
     assert _snapshot(folder) == before
     _no_leftovers(tmp_path)
 
@@ -264,16 +268,16 @@ def test_reproduce_refuses_a_folder_with_other_files(tmp_path, capsys, monkeypat
     (tmp_path / "fake-rep").mkdir()
     (tmp_path / "fake-rep" / "data.csv").write_text("mine")
     assert main(["reproduce", "fake-rep", "--out", str(tmp_path)]) == 2
-    assert "holds files that are not results of this command (data.csv)" in one_error_line(capsys)
+    assert "holds files that mjofc did not write there (first: data.csv)" in one_error_line(capsys)
     assert (tmp_path / "fake-rep" / "data.csv").read_text() == "mine"
-    with pytest.raises(ValueError, match=r"out '.*fake-rep' holds files that are not results"):
+    with pytest.raises(ValueError, match=r"out '.*fake-rep' holds files that mjofc did not write there"):
         reproductions.run("fake-rep", tmp_path / "fake-rep")
 
 
 def test_staged_folder_puts_the_earlier_folder_back_when_the_swap_fails(tmp_path, monkeypatch):
     out = tmp_path / "o"
-    out.mkdir()
-    (out / "metrics.json").write_text("old")
+    with results.StagedFolder(out) as earlier:
+        earlier.path(out / "metrics.json").write_text("old")
     stage = results.StagedFolder(out, experiment.RUN_OUTPUTS)
     (stage.path(out / "metrics.json")).write_text("new")
     real_rename = os.rename

@@ -57,7 +57,7 @@ def test_failed_claim_gives_status_1_and_still_writes(tmp_path, capsys, monkeypa
 
     monkeypatch.setitem(reproductions._REGISTRY, rep.name, rep.__class__(
         rep.name, rep.title, rep.source, rep.trials, failing, rep.plants))
-    assert main(["reproduce", rep.name, "--trials", "50", "--out", str(tmp_path)]) == 1
+    assert main(["reproduce", rep.name, "--trials", str(rep.minimum_trials), "--out", str(tmp_path)]) == 1
     out = capsys.readouterr().out
     assert "[FAILED] an impossible claim (by design)" in out
     assert (tmp_path / rep.name / "metrics.json").is_file()
@@ -150,7 +150,9 @@ def test_reproduce_all_reports_every_reproduction(tmp_path, capsys, monkeypatch)
     assert "claims held" in capsys.readouterr().out
 
 
-def test_library_value_error_is_one_line(tmp_path, capsys, monkeypatch):
+def test_library_value_error_during_a_run_is_a_bug_not_bad_input(tmp_path, capsys, monkeypatch):
+    """A ValueError raised while a reproduction runs (its input was checked) is not a usage error:
+    exit 4, one line saying it is a bug, the traceback in the output folder's mjofc-error.log."""
     rep = reproductions.get("todorov2002-sim2")
 
     def broken(ctx):
@@ -158,11 +160,27 @@ def test_library_value_error_is_one_line(tmp_path, capsys, monkeypatch):
 
     monkeypatch.setitem(reproductions._REGISTRY, rep.name, rep.__class__(
         rep.name, rep.title, rep.source, rep.trials, broken, rep.plants))
+    assert main(["reproduce", rep.name, "--out", str(tmp_path)]) == 4
+    line = one_error_line(capsys)
+    assert "internal error, a bug of mjofc (ValueError: sigma_u must be >= 0; got -1)" in line
+    assert 'raise ValueError("sigma_u' in (tmp_path / "mjofc-error.log").read_text()
+
+
+def test_bad_input_raised_inside_a_run_stays_bad_input(tmp_path, capsys, monkeypatch):
+    from mjofc.controllers.errors import BadInput
+
+    rep = reproductions.get("todorov2002-sim2")
+
+    def refuses(ctx):
+        raise BadInput("sigma_u must be >= 0; got -1")
+
+    monkeypatch.setitem(reproductions._REGISTRY, rep.name, rep.__class__(
+        rep.name, rep.title, rep.source, rep.trials, refuses, rep.plants))
     assert main(["reproduce", rep.name, "--out", str(tmp_path)]) == 2
-    assert "sigma_u must be >= 0; got -1" in one_error_line(capsys)
+    assert "mjofc: error: sigma_u must be >= 0; got -1" == one_error_line(capsys)
 
 
-def test_other_exceptions_propagate(tmp_path, monkeypatch):
+def test_other_exceptions_are_one_line_with_the_traceback_on_request(tmp_path, capsys, monkeypatch):
     rep = reproductions.get("todorov2002-sim2")
 
     def broken(ctx):
@@ -170,8 +188,13 @@ def test_other_exceptions_propagate(tmp_path, monkeypatch):
 
     monkeypatch.setitem(reproductions._REGISTRY, rep.name, rep.__class__(
         rep.name, rep.title, rep.source, rep.trials, broken, rep.plants))
-    with pytest.raises(RuntimeError, match="a bug"):
-        main(["reproduce", rep.name, "--out", str(tmp_path)])
+    assert main(["reproduce", rep.name, "--out", str(tmp_path)]) == 4
+    assert "internal error, a bug of mjofc (RuntimeError: a bug)" in one_error_line(capsys)
+    monkeypatch.setenv("MJOFC_DEBUG", "1")
+    assert main(["reproduce", rep.name, "--out", str(tmp_path)]) == 4
+    err = capsys.readouterr().err
+    assert err.startswith("mjofc: error: internal error") and "the traceback is below" in err
+    assert "Traceback (most recent call last)" in err and 'RuntimeError("a bug")' in err
 
 
 def test_list_shows_tasks_with_their_options(capsys):

@@ -13,9 +13,9 @@ from mjofc.models import diedrichsen as dm
 from mjofc.scripts import fit_stiffness as script
 from mjofc.tasks.experiments import diedrichsen as de
 from mjofc.tasks.experiments import stiffness_fit as sf
-from mjofc.tasks.reproductions.diedrichsen2007 import euclidean
+from mjofc.tasks.reproductions.diedrichsen2007 import euclidean, metrics
 
-from reproduction_run import run_checked
+from reproduction_run import check_claim_records, run_checked
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +29,9 @@ def policies():
 
 
 def run(name, tmp_path, trials):
-    return run_checked(name, tmp_path / name, trials=trials)
+    res = run_checked(name, tmp_path / name, trials=trials)
+    check_claim_records(res.claims)
+    return res
 
 
 # --- model ---------------------------------------------------------------------------------
@@ -100,30 +102,79 @@ def test_unperturbed_reach_and_mean_path_match_the_library_moments(plant, polici
 
 
 # --- reproductions -------------------------------------------------------------------------
-def test_gains_block_diagonal_for_two_cursors_only(tmp_path):
-    m = run("diedrichsen2007-gains", tmp_path, trials=2).metrics
+def test_gains_block_diagonal_for_two_cursors_only(tmp_path, policies):
+    res = run("diedrichsen2007-gains", tmp_path, trials=2)
+    m = res.metrics
     # block-diagonal A, B, Q, R, noise keep the zeros of the Riccati recursion exactly
     assert m["offdiag_gain_ratio_two_cursor"] < 1e-12
     # one cursor: between-hand blocks of the same order as the within-hand ones (0.86 here)
     assert m["offdiag_gain_ratio_one_cursor"] > 0.3
+    # per step: the last three L_t have no between-hand entries (the last two are zero
+    # altogether), every earlier one has
+    within, between = euclidean.gain_block_norms(policies["one"].L)
+    assert not between[-3:].any() and not within[-2:].any() and within[-3] > 0
+    assert np.all(between[:-3] > 1e-6 * within[:-3])
+    assert m["uncoupled_gain_steps_one_cursor"] == m["uncoupled_gain_count_one_cursor"] == 3
+    assert m["min_step_gain_ratio_one_cursor"] == pytest.approx(np.min(between[:-3] / within[:-3]), rel=1e-12)
+    assert res.all_held, [c for c in res.claims if not c.ok]
+    assert {c.kind for c in res.claims} == {"check", "paper", "departure"}
+
+
+def test_the_last_gains_are_uncoupled_by_the_supplements_equations(plant, policies):
+    """The departure's reason, on the supplement's equations: a command u[t] reaches the hand's
+    velocity at t+3 and its position at t+4 (S1–S2), and the one-cursor cost couples the hands
+    only through their positions (and targets), so L_{T-3} (velocity only) and L_{T-2}, L_{T-1}
+    (neither) carry no between-hand entries."""
+    ix = plant.index
+    A, B = plant.A, plant.B
+    pv = ix["L.p"] + ix["L.v"]
+    assert not (A @ B)[pv].any()                                       # u[t] -> x[t+2]: h, f only
+    assert not (A @ A @ B)[ix["L.p"]].any() and (A @ A @ B)[ix["L.v"]].any()   # x[t+3]: v, not p
+    assert (A @ A @ A @ B)[ix["L.p"]].any()                            # x[t+4]: p
+    Q = policies["one"].problem.Q
+    for t in (-1, -2, -3, -4):
+        cross = Q[t][np.ix_(ix["L"], ix["R"])]
+        assert cross.any() and set(np.flatnonzero(np.abs(cross).sum(axis=1))) <= set(ix["L.p"] + ix["L.g"])
+
+
+def test_trial_corrections_are_the_difference_of_trial_means_with_its_standard_error():
+    rng = np.random.default_rng(0)
+    n, W, d0 = 400, 30, 2.0
+    base_p, base_u = rng.normal(0.0, 0.1, (n, W)), rng.normal(0.0, 0.1, (n, W))
+    field_p, field_u = base_p + 0.01, rng.normal(-0.002, 0.1, (n, W))       # a rightward field: sign +1
+    t = metrics.trial_corrections(1.0, d0, field_p, field_u, base_p, base_u)
+    a, b = field_u.sum(axis=1), base_u.sum(axis=1)
+    assert t["between"][0] == pytest.approx(-(a.mean() - b.mean()) / d0, rel=1e-12)
+    assert t["between"][1] == pytest.approx(np.sqrt(a.var(ddof=1) / n + b.var(ddof=1) / n) / d0, rel=1e-12)
+    assert t["within"][0] == pytest.approx(1 - 0.01 * W / d0, rel=1e-9)
+    # a leftward field: the same displacements mirrored give the same measures
+    m = metrics.trial_corrections(-1.0, d0, -field_p, -field_u, -base_p, -base_u)
+    assert m["between"] == pytest.approx(t["between"]) and m["within"] == pytest.approx(t["within"])
 
 
 def test_figS1_unperturbed_hand_corrects_with_one_cursor_only(tmp_path):
-    # 20 noisy trials only feed the variability figure; the metrics are noise-free (deterministic)
-    res = run("diedrichsen2007-figS1", tmp_path, trials=20)
+    # 200 noisy trials (the reproduction's count): the claims' statistics; the rest is noise-free
+    res = run("diedrichsen2007-figS1", tmp_path, trials=200)
     m = res.metrics
     assert abs(m["between_correction_two_cursor"]) < 1e-12          # exactly independent hands
-    # one cursor: against the field (positive), 0.040 at the defaults; its peak displacement
-    # is half the perturbed hand's (0.53): far from both 0 and rounding
+    # one cursor: against the field (positive), 0.040 at the defaults: a share of the uncorrected
+    # perturbation; as response sizes its peak displacement is 0.53 and its peak lateral-velocity
+    # change 0.50 of the perturbed hand's
     assert m["between_correction_one_cursor"] > 0.02
-    assert m["between_peak_ratio_one_cursor"] > 0.3
+    assert m["between_peak_ratio_one_cursor"] > 0.3 and m["between_peak_velocity_ratio_one_cursor"] > 0.3
     # the perturbed hand removes > 90 % of the uncorrected perturbation (0.912, 0.917), a bit
     # less with one cursor, where the other hand shares the correction
     assert 0.85 < m["within_correction_one_cursor"] < m["within_correction_two_cursor"] < 1.0
+    # the noisy trials estimate the noise-free measures (the model is linear): within 3 s.e.
+    for c in ("one", "two"):
+        for d in ("leftward", "rightward"):
+            for q in ("within", "between"):
+                se = m[f"trial_{q}_correction_se_{c}_cursor_{d}"]
+                assert 0 < se and abs(m[f"trial_{q}_correction_{c}_cursor_{d}"] - m[f"{q}_correction_{c}_cursor_{d}"]) < 3 * se
     # the field sign only mirrors the response (the model is symmetric in x)
     assert m["peak_lateral_displacement_one_cursor_leftward_m"] == pytest.approx(
         m["peak_lateral_displacement_one_cursor_rightward_m"], rel=1e-9)
-    assert res.all_held, [c for c in res.claims if not c.held]
+    assert res.all_held, [c for c in res.claims if not c.ok]
 
 
 def test_figS3_stiffness_trends(tmp_path):
@@ -133,18 +184,22 @@ def test_figS3_stiffness_trends(tmp_path):
     assert len(w) == len(b) == len(m["stiffness_values"]) == 11
     # deterministic: strictly monotone, and over a wide range (0 -> 3200 N/m)
     assert np.all(np.diff(w) > 0) and np.all(np.diff(b) < 0)
+    assert np.all(np.diff(m["within_vs_stiffness_two_cursor"]) > 0)
     assert w[0] < 0.5 < 0.99 < w[-1] and b[0] > 0.1 > 0.01 > b[-1] > 0
     assert max(abs(v) for v in m["between_vs_stiffness_two_cursor"]) < 1e-12
-    assert res.all_held, [c for c in res.claims if not c.held]
+    assert max(m["trend_spearman_p"].values()) < 0.01
+    assert res.all_held, [c for c in res.claims if not c.ok]
 
 
 def test_fit_reproduction_recovers_the_stiffness(tmp_path):
-    # 1,000 trials: the mean trace's noise is ~3 % of the lateral-velocity peak; over six
-    # seeds the fitted stiffness stayed within 3.5 % of the true one, so 5 % is the paper's bar
+    # 1,000 trials: the mean trace's sampling error gives the fit a standard error of ~1.8 N/m
+    # (1.4 %); over 34 seeds the error in units of it had mean 0.1 and s.d. 0.9 (calibrated)
     res = run("diedrichsen2007-fit", tmp_path, trials=1000)
     m = res.metrics
     assert m["true_stiffness"] == 129.9
-    assert m["fitted_stiffness"] == pytest.approx(129.9, rel=0.05)
+    assert m["fit_error_se"] == pytest.approx((m["fitted_stiffness"] - 129.9) / m["fitted_stiffness_se"], rel=1e-12)
+    assert abs(m["fit_error_se"]) < 3
+    assert [c.kind for c in res.claims] == ["check"]
     assert res.all_held
 
 

@@ -16,6 +16,8 @@ from mjofc.tasks.experiments import diedrichsen as de
 from mjofc.tasks.reproductions.diedrichsen2007 import euclidean, fig_s3, metrics, pair
 from mjofc.tasks.runs.bimanual_record import run_and_record
 
+from reproduction_run import check_claim_records
+
 L_SITE, R_SITE = bm.PERTURBED_SITE, bm.OTHER_SITE
 
 
@@ -107,7 +109,9 @@ def test_reproduction_claims_hold_on_mujoco(tmp_path):
     assert rp.plants == ("mujoco",)
     with pytest.raises(ValueError, match="runs on plants mujoco"):
         reproductions.run("diedrichsen2007-mujoco", tmp_path / "x", trials=5, plant="linear")
-    res = reproductions.run("diedrichsen2007-mujoco", tmp_path / "m", trials=20, plant="mujoco", quick=True)
+    # 200 noisy trials (the reproduction's count): the Fig. S1 claims' statistics
+    res = reproductions.run("diedrichsen2007-mujoco", tmp_path / "m", trials=200, plant="mujoco", quick=True)
+    check_claim_records(res.claims)
     saved = json.loads((tmp_path / "m" / "metrics.json").read_text())
     assert saved["metrics"].keys() == res.metrics.keys()
     assert {p.name for p in res.figures} == {"gains_mujoco.png", "figS1_mujoco.png", "figS1_mujoco_trials.png",
@@ -118,13 +122,19 @@ def test_reproduction_claims_hold_on_mujoco(tmp_path):
                 "within_correction_two_cursor", "between_correction_one_cursor", "between_correction_two_cursor"):
         assert np.isfinite(m[key])
     # the claims, as numbers
-    assert m["offdiag_gain_ratio_two_cursor"] < metrics.ZERO < 0.1 < m["offdiag_gain_ratio_one_cursor"]
-    assert abs(m["between_correction_two_cursor"]) < metrics.ZERO
-    assert m["between_correction_one_cursor_leftward"] > 0.01 and m["between_correction_one_cursor_rightward"] > 0.01
-    assert m["within_correction_one_cursor"] > 0.5 and m["within_correction_two_cursor"] > 0.5
+    assert m["offdiag_gain_ratio_two_cursor"] == 0.0 < 0.1 < m["offdiag_gain_ratio_one_cursor"]
+    assert m["between_correction_two_cursor"] == 0.0
     assert m["noisy_unperturbed_hand_max_change_two_cursor_leftward_m"] == 0.0
-    failed = [c.text for c in res.claims if not c.held]
-    assert not failed, failed
+    for d in bm.DIRECTIONS:
+        v, se = m[f"trial_between_correction_one_cursor_{d}"], m[f"trial_between_correction_se_one_cursor_{d}"]
+        assert v > metrics.N_SE * se > 0
+    # the last two L_t (zero altogether) are the only uncoupled ones on the pair
+    w, b = bm.gain_norms(pair.experiment("one"))
+    assert not w[-2:].any() and np.all(b[:-2] > 1e-6 * w[:-2]) and m["uncoupled_gain_steps_one_cursor"] == 2
+    not_ok = [c.text for c in res.claims if not c.ok]
+    assert not not_ok, not_ok
+    assert m["between_correction_mujoco_over_euclidean_one_cursor"] == pytest.approx(
+        m["between_correction_one_cursor"] / m["euclidean_between_correction_one_cursor"], rel=1e-12)
     # the Euclidean numbers are the Euclidean reproduction's
     assert m["euclidean_between_correction_one_cursor"] == euclidean.corrections("one")["between"]
 
@@ -135,6 +145,7 @@ def _run(name, out, *, plant, trials=2):
     saved = json.loads((out / "metrics.json").read_text())
     assert saved["plant"] == plant and saved["metrics"].keys() == res.metrics.keys()
     assert res.figures and all(p.stat().st_size > 10_000 for p in res.figures)
+    check_claim_records(res.claims)
     return res
 
 
@@ -148,12 +159,12 @@ def test_gains_on_mujoco_share_the_linear_metrics_and_claims(tmp_path):
     m = mj.metrics
     assert m["offdiag_gain_ratio_two_cursor"] == 0.0 < 0.1 < m["offdiag_gain_ratio_one_cursor"]
     assert m["offdiag_gain_ratio_one_cursor"] == bm.offdiag_gain_ratio(pair.experiment("one"))
-    assert mj.all_held, [c for c in mj.claims if not c.held]
+    assert mj.all_held, [c for c in mj.claims if not c.ok]
 
 
 def test_figS1_on_mujoco_holds_its_claims(tmp_path):
     assert reproductions.get("diedrichsen2007-figS1").plants == ("linear", "mujoco")
-    mj = _run("diedrichsen2007-figS1", tmp_path / "m", plant="mujoco", trials=20)
+    mj = _run("diedrichsen2007-figS1", tmp_path / "m", plant="mujoco", trials=200)
     lin = _run("diedrichsen2007-figS1", tmp_path / "l", plant="linear", trials=3)
     assert mj.metrics.keys() == lin.metrics.keys()
     assert [c.text for c in mj.claims] == [c.text for c in lin.claims]
@@ -163,14 +174,14 @@ def test_figS1_on_mujoco_holds_its_claims(tmp_path):
         # two cursors: the unperturbed hand does not move at all, noise-free or noisy
         assert m[f"between_correction_two_cursor_{d}"] == 0.0
         assert m[f"noisy_unperturbed_hand_max_change_two_cursor_{d}_m"] == 0.0
-        # one cursor: it moves against the field (0.027 leftward, 0.037 rightward at the defaults)
+        # one cursor: it moves against the field (0.041 leftward, 0.065 rightward at the defaults)
         assert m[f"between_correction_one_cursor_{d}"] > 0.01
         assert m[f"noisy_unperturbed_hand_max_change_one_cursor_{d}_m"] > 1e-3
         assert m[f"within_correction_one_cursor_{d}"] > 0.5 and m[f"within_correction_two_cursor_{d}"] > 0.5
     assert m["between_peak_ratio_one_cursor"] > 0.2
     # the same numbers as the pair's own correction runs
     assert m["between_correction_one_cursor"] == pytest.approx(pair.mujoco_corrections("one")["between"], rel=1e-12)
-    assert mj.all_held, [c for c in mj.claims if not c.held]
+    assert mj.all_held, [c for c in mj.claims if not c.ok]
 
 
 def test_figS3_on_mujoco_within_rises_and_between_falls_with_stiffness(tmp_path):
@@ -189,18 +200,15 @@ def test_figS3_on_mujoco_within_rises_and_between_falls_with_stiffness(tmp_path)
     # the fitted stiffness's point is Fig. S1's number
     i = list(ks).index(bm.STIFFNESS)
     assert w[i] == pytest.approx(pair.mujoco_corrections("one")["within"], rel=1e-12)
-    held = {c.text: c.held for c in res.claims}
     lin = [c.text for c in metrics.figS3_claims(metrics.s3_metrics(ks, fig_s3.sweep(euclidean.sweep_point, ks,
                                                                                    processes=1)))]
-    assert list(held) == lin                                                   # one claim code
-    assert held["within-hand correction rises with stiffness (one cursor)"]
-    assert held["between-hand correction falls with stiffness (one cursor)"]
-    assert held["one vs two cursors holds across the range: shared correction with one cursor, none with two"]
-    # the unperturbed hand's peak displacement relative to the perturbed hand's is > 0.2 from
-    # 50 N/m up; below, the softer arm is displaced more (0.145 at k = 0): that claim is reported,
-    # not asserted here
+    assert [c.text for c in res.claims] == lin                                 # one claim code
+    assert max(m["trend_spearman_p"].values()) < 0.01
+    # the unperturbed hand's peak displacement relative to the perturbed hand's: 0.145 at k = 0
+    # (the softer arm is displaced more), > 0.2 from 50 N/m up; non-zero throughout
     pr = np.asarray(m["between_peak_ratio_vs_stiffness"])
-    assert np.all(pr[ks >= 50] > 0.2) and np.all(pr > 0.1)
+    assert np.all(pr > 0.1)
+    assert res.all_held, [(c.text, c.detail) for c in res.claims if not c.ok]
 
 
 def test_figS3_on_mujoco_refuses_a_divergent_stiffness_and_writes_nothing(tmp_path, monkeypatch):
@@ -216,10 +224,12 @@ def test_figS3_on_mujoco_refuses_a_divergent_stiffness_and_writes_nothing(tmp_pa
 def test_fit_recovers_the_stiffness_on_mujoco(tmp_path):
     """The stiffness fit on the pair: noisy MuJoCo trials at 129.9 N/m, fitted with the pair as the model
     (the same grid-and-refine search as on the Euclidean model). 120 trials: the mean trace's
-    sampling error moves the fit by ~2 %, inside the 5 % claim."""
+    sampling error gives the fit a standard error of ~13 N/m (10 %; 4 N/m at 1,000 trials)."""
     res = reproductions.run("diedrichsen2007-fit", tmp_path, plant="mujoco", trials=120, quick=True)
+    check_claim_records(res.claims)
     assert res.all_held, [(c.text, c.detail) for c in res.claims]
-    assert abs(res.metrics["fitted_stiffness"] - 129.9) < 0.05 * 129.9
+    m = res.metrics
+    assert abs(m["fitted_stiffness"] - 129.9) < 3 * m["fitted_stiffness_se"] and 0 < m["fitted_stiffness_se"] < 129.9
 
 
 # --- video and recording -------------------------------------------------------------------

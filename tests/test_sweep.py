@@ -34,9 +34,17 @@ def test_each_grid_point_has_its_own_seed():
     assert seeds != point_seeds(8, 5)
 
 
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
 def test_progress_is_quiet_off_a_terminal():
     stream = io.StringIO()
     assert list(progress(iter(range(5)), 5, "x", stream=stream)) == list(range(5)) and stream.getvalue() == ""
+    stream = _Terminal()
+    assert list(progress(iter(range(5)), 5, "points", stream=stream)) == list(range(5))
+    assert "points:" in stream.getvalue() and "0/5" in stream.getvalue()  # tqdm's bar, on a terminal only
 
 
 def _square(x):

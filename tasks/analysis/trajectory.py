@@ -70,12 +70,16 @@ class PathVariance:
     var (n_points,): sum of the x and y variances of the trials' nearest points (units of the
     paths squared); mean (n_points, d): the mean path; keep (n_points,) bool: inside the
     analysed part of the path (the trimmed ends excluded). Use ``s[keep]``, ``var[keep]``.
+    dev2 (trials, n_points), optional: each trial's squared distance from the mean of the
+    nearest points (``var = dev2.sum(0) / (trials - 1)``): the per-trial terms of the variance,
+    from which its standard error over trials follows.
     """
 
     s: np.ndarray
     var: np.ndarray
     mean: np.ndarray
     keep: np.ndarray
+    dev2: np.ndarray | None = None
 
     def at(self, point: np.ndarray) -> int:
         """Index of the kept mean point nearest to ``point`` (d,)."""
@@ -118,6 +122,7 @@ def path_variance(paths: np.ndarray, *, n_points: int = 100, trim: float = 0.05,
     s_mean = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(mean, axis=0), axis=1))])
     s = s_mean / s_mean[-1] if s_mean[-1] > 0 else np.linspace(0, 1, n_points)
     var = np.empty(n_points)
+    dev2 = np.empty((res.shape[0], n_points))
     for i in range(n_points):
         lo, hi = max(0, i - window), min(n_points, i + window + 1)
         cand = res[:, lo:hi]
@@ -127,8 +132,9 @@ def path_variance(paths: np.ndarray, *, n_points: int = 100, trim: float = 0.05,
             d = np.linalg.norm(cand - mean[i], axis=2)
             near = cand[np.arange(res.shape[0]), np.argmin(d, axis=1)]
         var[i] = near.var(axis=0, ddof=1).sum()
+        dev2[:, i] = ((near - near.mean(axis=0)) ** 2).sum(axis=1)
     keep = (s >= trim - 1e-12) & (s <= 1 - trim + 1e-12)
-    return PathVariance(s=s, var=var, mean=mean, keep=keep)
+    return PathVariance(s=s, var=var, mean=mean, keep=keep, dev2=dev2)
 
 
 def modulation_index(pv: PathVariance, middle: float = 0.6) -> float:

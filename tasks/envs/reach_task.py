@@ -17,7 +17,7 @@ FIELDS = ("curl", "left", "right")
 
 @SUITE.add("reach")
 def reach(plant="two_link_arm", site="hand", target=(0.0, 0.1), duration=0.5, hold=0.1, target_size=(0.01, 0.01),
-          posture=1e-3, stop=100.0, effort=0.1, motor_noise=0.2, sensor_noise=1.0, delay=0.02, field="curl",
+          posture=0.1, stop=100.0, effort=0.1, motor_noise=0.2, sensor_noise=1.0, delay=0.02, field="curl",
           field_gain=0.0, pulse=None, relinearize=30, seed=None):
     """Any plant reaching a bar-shaped target: task-space costs, iterative LQG along the mean path.
 

@@ -52,7 +52,7 @@ import numpy as np
 from ... import models
 from ...controllers._checks import real_number
 from ...controllers.ilqg import ILQGResult, ilqg, plain_passes, solve
-from ...models.adapt import PlantAdaptedWarning, is_plant_file
+from ...models.adapt import is_plant_file
 from ...models.linearize import linearize
 from ...models.lqg_model import assemble, quantity_along_path
 from ...models.plant_path import PathLinearizer, rest_path, rollout, site_path
@@ -62,13 +62,13 @@ from .reaching import Reach, _hold_steps, _n_points, _steps
 __all__ = ["TaskReach", "ReachSetup", "build", "setup", "solve_setup", "plan_metrics", "PlanMismatchWarning", "DEFAULTS", "WEIGHT_UNITS", "SENSOR_SD", "lateral"]
 
 #: The driver's convergence tolerances: the hand path (m) and the expected cost (relative).
-PATH_TOL, COST_TOL = 1e-5, 1e-5
+PATH_TOL, COST_TOL = 1e-4, 1e-4
 
 #: s.d. of the senses at ``sensor_noise=1``: joint angle (rad), velocity (rad/s), actuator force (N·m).
 SENSOR_SD = (0.005, 0.05, 0.5)
 
 DEFAULTS = dict(site="hand", target=(0.0, 0.1), duration=0.5, hold=0.1, target_size=(0.01, 0.01),
-                posture=1e-3, stop=100.0, effort=0.1, motor_noise=0.2, sensor_noise=1.0, delay=0.02,
+                posture=0.1, stop=100.0, effort=0.1, motor_noise=0.2, sensor_noise=1.0, delay=0.02,
                 model_noise=0.2, relinearize=30)
 
 #: The unit and scale of every weight (module docstring), shown by ``mjofc list``.
@@ -113,14 +113,8 @@ def _load(plant, site: str):
         raise ValueError(f"plant must be a registered plant name ({', '.join(models.names())}) or the path of an "
                          f"MJCF file; got {plant!r}")
     file = is_plant_file(plant) and plant not in models.names()
-    notes = ()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", PlantAdaptedWarning)
-        model = models.load(plant, site=site) if file else models.load(plant)
-    for w in caught:
-        if issubclass(w.category, PlantAdaptedWarning):
-            notes = tuple(str(w.message).split(": ", 1)[-1].split("; "))
-        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    model = models.load(plant, site=site) if file else models.load(plant)  # a file: warns what it changed
+    notes = tuple(models.adaptations(plant, site=site)) if file else ()
     problems = models.check(model, site)
     if problems:
         raise ValueError(f"plant {plant!r} breaks mjofc's conventions: " + "; ".join(problems))

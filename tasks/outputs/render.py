@@ -2,8 +2,9 @@
 
 :func:`render_trials` replays joint trajectories ``qpos`` (trials, N, nq) in a MuJoCo model and
 draws, on top of the model's own geometry, the overlays of :mod:`.overlays` (targets, force
-arrows, hand trails, ghost trials); :mod:`.clip` times the frames and writes the file whole or
-not at all.
+arrows, hand trails, ghost trials) and writes a caption and a legend into the frames
+(:mod:`.legend`); :mod:`.clip` times the frames and writes the file whole or not at all. A
+progress bar counts the frames on a terminal (:mod:`.progress`).
 
 Rendering is offscreen through the OpenGL backend that ``MUJOCO_GL`` names (``egl`` unless the
 user set it; see :mod:`mjofc`). MuJoCo reads it once, when first imported. A backend that does
@@ -24,7 +25,9 @@ import mujoco
 import numpy as np
 
 from .clip import SUFFIXES, check_suffix, frame_plan, write_clip
-from .overlays import Overlays, default_camera, default_hand_sites
+from .executor import progress
+from .legend import Entry, FrameText, length_per_newton, readable
+from .overlays import FORCE_RGBA, MARKER_RGBA, TARGET_RGBA, Overlays, default_camera, default_hand_sites, hand_rgba
 
 __all__ = ["render_trials", "check_rendering", "RenderingError", "default_camera", "default_hand_sites",
            "SUFFIXES"]
@@ -76,13 +79,17 @@ def render_trials(
     forces=None,
     trail: bool = True,
     ghosts: int = 0,
-    force_scale: float = 0.01,
+    force_scale: float | None = None,
     target_radius: float | None = None,
     ghost_alpha: float = 0.3,
     shadows: bool = False,
     slowdown: float = 1.0,
     markers=None,
     return_frames: bool = False,
+    caption: str | Sequence[str] | None = None,
+    legend: bool = True,
+    marker_label: str = "marker",
+    force_label: str = "force",
 ):
     """Render trial 0 of ``qpos`` (and ``ghosts`` further trials, faint) to ``path``.
 
@@ -106,8 +113,11 @@ def render_trials(
         Trial 0's targets are drawn as green spheres of ``target_radius`` (default 2.5 % of the
         model's extent).
     forces : (trials, N, n_hands, 3) perturbation forces (N) at the hands; drawn as red arrows
-        from each hand of length ``force_scale`` (m/N) times the force.
-    trail : draw the past path of trial 0's hands (and of the ghosts' hands).
+        from each hand of length ``force_scale`` (m/N) times the force. ``force_scale`` None: a
+        round scale (1, 2 or 5 times a power of ten m/N) that draws trial 0's largest force
+        over about 10 % of the frame height, fixed for the clip and stated in the legend.
+    trail : draw the past path of trial 0's hands (and of the ghosts' hands), one colour per
+        hand site (:func:`mjofc.tasks.outputs.overlays.hand_rgba`).
     ghosts : how many further trials (1, 2, ...) to draw as semi-transparent copies
         (moving geometry only, alpha ``ghost_alpha``) with their trails.
     shadows : render shadows (and reflections). Off by default: with Mesa's software EGL they
@@ -117,9 +127,14 @@ def render_trials(
     markers : points to follow, e.g. the cursor of a one-cursor task, in the shapes accepted
         for ``targets``; trial 0's are drawn as small black spheres.
     return_frames : also return the frames, a uint8 array (frames, height, width, 3).
+    caption : lines written at the top left of every frame (e.g. the task and its condition),
+        followed by the trial shown and the time ``t`` in seconds.
+    legend : write the caption, the time and a legend into the frames (what the trails, the
+        target, the markers and the force arrows are, and the arrows' length per newton).
+    marker_label, force_label : what the legend calls the markers and the force arrows.
 
-    Trails, targets, markers and force arrows are drawn lifted a little toward a fixed camera
-    (3 % of the model's extent), so that the bodies do not hide them. Raises
+    Trails, targets, markers and force arrows are drawn lifted toward a fixed camera along each
+    point's line of sight (5 % of the model's extent), so that the bodies do not hide them. Raises
     :class:`RenderingError` when the OpenGL backend does not work.
 
     Returns
@@ -167,11 +182,20 @@ def render_trials(
     overlays = Overlays(model, data, qpos, site_ids, ghosts=ghosts, camera=camera, extent=extent,
                         size=(width, height), targets=target_arr, markers=marker_arr, forces=force_arr,
                         trail=trail, force_scale=force_scale, target_radius=target_radius, ghost_alpha=ghost_alpha)
+    text = None
+    if legend:
+        times = (np.arange(n_steps) * float(model.opt.timestep) if t is None
+                 else np.asarray(t, float).reshape(-1) - float(np.asarray(t, float).reshape(-1)[0]))
+        lines = [caption] if isinstance(caption, str) else list(caption or [])
+        lines.append(f"trial 0 of {n_trials}" + (f", trials 1-{ghosts} faint" if ghosts > 1 else
+                                                 ", trial 1 faint" if ghosts == 1 else ""))
+        text = FrameText((width, height), lines, _legend_entries(hand_sites, overlays, trail, marker_label,
+                                                                  force_label), times, slowdown)
 
     def frames():
         renderer = _renderer(model, height, width)
         try:
-            for i in steps:
+            for i in progress(steps, len(steps), f"rendering {path.name}"):
                 data.qpos[:] = qpos[0, i]
                 mujoco.mj_forward(model, data)
                 renderer.update_scene(data, camera=camera)
@@ -179,7 +203,8 @@ def render_trials(
                 scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = bool(shadows)
                 scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = bool(shadows)
                 overlays.draw(scene, i)
-                yield renderer.render().copy()
+                frame = renderer.render()
+                yield frame.copy() if text is None else text.draw(frame, i)
         finally:
             renderer.close()
 
@@ -187,6 +212,21 @@ def render_trials(
     if return_frames:
         return out, np.stack(kept)
     return out
+
+
+def _legend_entries(hand_sites, overlays: Overlays, trail: bool, marker_label: str, force_label: str) -> list[Entry]:
+    """What the clip draws, one legend line each: the hands' trails, targets, markers, arrows."""
+    entries = []
+    if trail:
+        entries += [Entry("line", tuple(hand_rgba(h)), f"{readable(s)} path") for h, s in enumerate(hand_sites)]
+    if overlays.targets is not None:
+        entries.append(Entry("dot", tuple(TARGET_RGBA), "target"))
+    if overlays.markers is not None:
+        entries.append(Entry("dot", tuple(MARKER_RGBA), marker_label))
+    if overlays.forces is not None and overlays.max_force > 0:
+        entries.append(Entry("arrow", tuple(FORCE_RGBA),
+                             f"{force_label}: {length_per_newton(overlays.force_scale)} per N"))
+    return entries
 
 
 def _as_trials(a, ndim: int, name: str) -> np.ndarray:

@@ -271,8 +271,11 @@ def _write_outputs(stage: StagedFolder, env, res: ClosedLoopResult, name: str, t
         cursor = hand_pos.mean(axis=2) if len(hands) > 1 and targets.shape[2] == 1 else None
         staged = stage.path(video)
         try:  # a rendering failure keeps the other results: reported under "video_error"
+            condition = ", ".join(f"{k}={v}" for k, v in metrics["options"].items()) or "default options"
             render_trials(task.reach.model, res.qpos, staged, t=res.t, targets=targets, markers=cursor,
-                          forces=forces, ghosts=min(ghosts, trials - 1), hand_sites=hands, slowdown=slowdown)
+                          forces=forces, ghosts=min(ghosts, trials - 1), hand_sites=hands, slowdown=slowdown,
+                          caption=f"{name}: {condition}", marker_label="cursor (mean of the hands)",
+                          force_label="perturbation force")
             files["video"] = str(video)
         except Exception as exc:  # noqa: BLE001 - any failure of the renderer or its GL backend
             stage.drop(staged)

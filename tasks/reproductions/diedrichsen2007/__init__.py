@@ -14,6 +14,27 @@ nor stiffness (step 5 of the supplement's simulation loop). Mean traces are nois
 that loop; the trial figures add ±1 s.d. of ``ctx.trials`` trials with the paper's sensory
 noise (no motor noise).
 
+Claims (:mod:`.metrics`). Paper claims, each quoting the supplement: dependent control with one
+cursor (gains coupled); the unperturbed hand shares the correction with one cursor and the
+perturbed hand corrects in every condition (over the noisy trials, by more than 3 standard
+errors); Fig. S3's trends (every step of the stiffness sweep, Spearman p < 0.01) and the sharing
+at every stiffness; on the pair, the Euclidean model's sign and order of magnitude. Checks (what
+the structure forces): with two cursors the gains are block-diagonal and the unperturbed hand
+does not respond, at every stiffness; the stiffness fit recovers the stiffness of data simulated
+by the same model (the paper's fit to its measured data cannot be repeated without the data).
+Departure: "for the one-cursor task, all L_t have nonzero off-diagonal entries" — the last 3 L_t
+(2 on the pair) have none, as the supplement's own equations imply (:func:`.metrics.gains_claims`).
+
+Sizes of the one-cursor between-hand response: the between-hand correction (0.040) is a
+displacement share — the unperturbed hand's displacement against the field as a fraction of
+the uncorrected perturbation, against 0.91 for the perturbed hand, so about 4 % of the
+within-hand share — while its peak displacement and peak lateral-velocity change are about half
+of the perturbed hand's (0.53, 0.50: a velocity response, measured against the perturbed hand's
+remaining displacement). The supplement gives no formula for its "correction rate"; its text
+("more of the correction is performed by the mechanical resistance of the arm", "the exact
+sharing of correction between the arms") describes a share, and the shares are what Fig. S3's
+claims test (details in :mod:`.metrics`).
+
 Plants. ``diedrichsen2007-gains``, ``-figS1``, ``-figS3`` and ``-fit`` run on ``--plant linear``
 (the Euclidean model) and ``--plant mujoco`` (the same experiment on the MJCF pair of two
 two-link arms, :mod:`mjofc.tasks.experiments.bimanual`); ``diedrichsen2007-mujoco`` runs the

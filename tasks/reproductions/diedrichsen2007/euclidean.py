@@ -15,10 +15,10 @@ import numpy as np
 
 from ....models import diedrichsen as dm
 from ...experiments import diedrichsen as de
-from .metrics import CURSORS, DIRECTIONS, FIELD_GAIN, PERTURBED, STIFFNESS
+from .metrics import CURSORS, DIRECTIONS, FIELD_GAIN, PERTURBED, STIFFNESS, step_gain_metrics
 
 __all__ = ["system", "controller", "corrections", "sweep_point", "traces", "gains_metrics", "gain_block_norms",
-           "sd_max"]
+           "sd_max", "movement_window"]
 
 
 @lru_cache(maxsize=None)
@@ -57,9 +57,11 @@ def sweep_point(args) -> dict:
 
 
 def gains_metrics() -> dict:
-    """offdiag_gain_ratio_{one,two}_cursor of the Euclidean controllers."""
+    """offdiag_gain_ratio_{one,two}_cursor of the Euclidean controllers and the one-cursor gains'
+    per-step measures (:func:`~.metrics.step_gain_metrics`)."""
     plant = system()
-    return {f"offdiag_gain_ratio_{c}_cursor": de.offdiag_gain_ratio(controller(c).L, plant) for c in CURSORS}
+    m = {f"offdiag_gain_ratio_{c}_cursor": de.offdiag_gain_ratio(controller(c).L, plant) for c in CURSORS}
+    return {**m, **step_gain_metrics(*gain_block_norms(controller("one").L))}
 
 
 def gain_block_norms(L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -70,6 +72,17 @@ def gain_block_norms(L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     between = np.sqrt(sum(np.sum(L[:, dm.CONTROL[h]][:, :, ix["R" if h == "L" else "L"]] ** 2, axis=(1, 2))
                           for h in dm.HANDS))
     return within, between
+
+
+def movement_window(resp: de.FieldResponse, c: de.Corrections) -> tuple[slice, float, float]:
+    """(window, Σ D0, sign) of a noise-free response and its correction measures: the movement
+    window of :func:`mjofc.tasks.experiments.diedrichsen.correction_measures` (time points up to
+    ``c.window_s``), the uncorrected perturbation summed over it (m, signed along the field) and
+    the field's sign."""
+    sign = float(np.sign(resp.field_gain))
+    w = slice(0, int(np.searchsorted(resp.time, c.window_s + 1e-9)))
+    px = system().index[f"{PERTURBED}.p"][0]
+    return w, float(sign * (resp.uncorrected[w, px] - resp.base[w, px]).sum()), sign
 
 
 def sd_max(sd: np.ndarray, ix: dict) -> float:

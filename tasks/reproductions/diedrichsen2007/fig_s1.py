@@ -20,9 +20,10 @@ from ....controllers.linear_sim import simulate
 from ....models.diedrichsen import field_gain_for, perturbed_plant
 from ...experiments.diedrichsen import true_problem
 from .. import reproduction
-from .euclidean import controller, corrections, sd_max, system, traces
+from .euclidean import controller, corrections, movement_window, sd_max, system, traces
 from .figures import comparison_figure, figS1_figure, figS1_mujoco_figure, figS1_mujoco_trials_figure
-from .metrics import CURSORS, DIRECTIONS, FIELD_GAIN, PERTURBED, PLANTS, STIFFNESS, figS1_claims, s1_metrics
+from .metrics import (CURSORS, DIRECTIONS, FIELD_GAIN, PERTURBED, PLANTS, STIFFNESS, figS1_claims, peak_velocity_ratio,
+                      s1_metrics, trial_corrections)
 from .pair import experiment, figS1_runs
 
 __all__ = ["fig_s1", "euclidean_runs"]
@@ -32,11 +33,13 @@ def euclidean_runs(ctx) -> tuple[dict, dict]:
     """The Euclidean model's Fig. S1 metrics (:func:`~.metrics.s1_metrics`) and runs
     {(cursor, direction): (FieldResponse, trial s.d. (N, n))}: noise-free field responses and
     ``ctx.trials`` noisy trials per condition, the field and its no-field base with the same
-    random numbers (one stream per cursor and direction)."""
+    random numbers (one stream per cursor and direction); the corrections over the noisy
+    trials with their standard errors (:func:`~.metrics.trial_corrections`)."""
     plant = system()
     ix = plant.index
     px, rp = ix[f"{PERTURBED}.p"][0], ix["R.p"]
-    per, peak, trial_sd, change, runs = {}, {}, {}, {}, {}
+    pvx, rvx = ix[f"{PERTURBED}.v"][0], ix["R.v"][0]
+    per, peak, trial_sd, change, trial, vel_ratio, runs = {}, {}, {}, {}, {}, {}, {}
     for ci, cursor in enumerate(CURSORS):
         policy = controller(cursor)
         per_dir = corrections(cursor)["per_direction"]
@@ -54,7 +57,12 @@ def euclidean_runs(ctx) -> tuple[dict, dict]:
             peak[cursor, d] = float(np.abs(resp.field[:, px] - resp.base[:, px]).max())
             trial_sd[cursor, d] = sd_max(sd, ix)
             change[cursor, d] = float(np.abs(field[:, :, rp] - base[:, :, rp]).max())
-    return s1_metrics(per, peak, trial_sd, change), runs
+            w, d0, sign = movement_window(resp, per_dir[d])
+            trial[cursor, d] = trial_corrections(sign, d0, field[:, w, px], field[:, w, rp[0]], base[:, w, px],
+                                                 base[:, w, rp[0]])
+            vel_ratio[cursor, d] = peak_velocity_ratio(sign, resp.field[w, pvx] - resp.base[w, pvx],
+                                                       resp.field[w, rvx] - resp.base[w, rvx])
+    return s1_metrics(per, peak, trial_sd, change, trial, vel_ratio), runs
 
 
 @reproduction("diedrichsen2007-figS1", title="Force field on the left hand, one vs two cursors (Fig. S1)",
@@ -72,10 +80,15 @@ def fig_s1(ctx):
       is the direction that reduces the one-cursor error (0: no response).
 
     d_P, d_U: lateral displacement of the perturbed / unperturbed hand, signed along the field.
-    Metrics without a direction are means over the two field directions; ``ctx.trials`` noisy
-    trials (sensory noise, no motor noise) per condition give the trial s.d. and, run with the
-    same random numbers without the field, the field's effect on the unperturbed hand
-    (:func:`~.metrics.s1_metrics`).
+    Both are displacement shares of the uncorrected perturbation; ``between_peak_ratio`` and
+    ``between_peak_velocity_ratio`` give the unperturbed hand's response size against the
+    perturbed hand's instead (peak displacement, peak lateral-velocity change; see
+    :mod:`.metrics`). Metrics without a direction are means over the two field directions;
+    ``ctx.trials`` noisy trials (sensory noise, no motor noise) per condition give the trial
+    s.d., ``trial_*_correction`` and their standard errors ``trial_*_correction_se`` (field
+    against no-field trials, :func:`~.metrics.trial_corrections`: the claims' statistics) and,
+    the no-field trials having the same random numbers, the field's effect on the unperturbed
+    hand (:func:`~.metrics.s1_metrics`).
 
     ``--plant mujoco``: the same on the MuJoCo pair (noise-free closed loops of
     :func:`mjofc.tasks.experiments.bimanual_runs.field_response`,

@@ -37,6 +37,11 @@ def fig_s3(ctx):
     """Within- and between-hand correction (as in Fig. S1) over stiffness 0–3200 N/m
     (deterministic; ``trials`` unused). ``*_vs_stiffness`` are the one-cursor values.
 
+    The supplement's "correction rate" is read as these displacement shares (its text: "more of
+    the correction is performed by the mechanical resistance of the arm against perturbations";
+    :mod:`.metrics`). The trend claims hold at every step of the sweep, with Spearman p < 0.01;
+    the sharing with one cursor, at every stiffness (:func:`~.metrics.figS3_claims`).
+
     ``--plant mujoco``: the same measures on the MuJoCo pair over the same stiffness values,
     the perturbed arm's lateral spring toward its planned path, from noise-free closed loops
     (:func:`mjofc.tasks.experiments.bimanual_runs.field_response`); the Euclidean sweep is run

@@ -24,7 +24,11 @@ def gains(ctx):
     """Between-hand blocks of L[t] for one and two cursors (deterministic; ``trials`` unused).
 
     offdiag_gain_ratio: Frobenius norm of the between-hand blocks (left commands on right-hand
-    states and vice versa) over that of the within-hand blocks, all time steps together.
+    states and vice versa) over that of the within-hand blocks, all time steps together. Per
+    step (:func:`~.metrics.step_gain_metrics`): the one-cursor L_t without between-hand entries
+    (the last 3 on the Euclidean model, 2 on the pair — the supplement's "all L_t have nonzero
+    off-diagonal entries" is recorded as a departure, with its reason) and the smallest ratio
+    before them.
     ``--plant mujoco``: the gains of the pair's LQG model, between-arm blocks being each arm's
     commands on the other arm's joint, muscle and sensory-filter states
     (:func:`mjofc.tasks.experiments.bimanual.offdiag_gain_ratio`); ``gains_mujoco.png`` shows the

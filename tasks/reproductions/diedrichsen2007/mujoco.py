@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import Claim, reproduction
+from .. import paper, reproduction
 from .euclidean import corrections
 from .fig_s1 import fig_s1
 from .gains import gains
@@ -33,8 +33,11 @@ def mujoco(ctx):
     correction: :func:`mjofc.tasks.experiments.diedrichsen.correction_measures` on the pair's
     hands, noise-free, means over the leftward and rightward fields; positive reduces the task
     error. Added here: ``euclidean_*`` (the Euclidean model's corrections), the planned reach's
-    end (the one-cursor hands splay outward) and the claim that the pair's between-hand
-    correction has the Euclidean one's sign and order of magnitude.
+    end (the one-cursor hands splay outward), ``between_correction_mujoco_over_euclidean_one_cursor``
+    and the claim that the pair's between-hand correction has the Euclidean one's sign and order
+    of magnitude (the supplement: "very similar results can be obtained with a nonlinear,
+    joint-based model"; the sharing "is stable across a wide range of parameters and model
+    specifications").
     """
     gm, gc = gains(ctx)
     sm, sc = fig_s1(ctx)
@@ -53,10 +56,20 @@ def mujoco(ctx):
     metrics["state_dimension"] = exps["one"].lqg.n
 
     ratio = metrics["between_correction_one_cursor"] / metrics["euclidean_between_correction_one_cursor"]
+    metrics["between_correction_mujoco_over_euclidean_one_cursor"] = ratio
+    decades = float(np.log10(ratio)) if ratio > 0 else float("nan")
     claims = gc + sc + [
-        Claim("one cursor: the MuJoCo between-hand correction has the Euclidean model's sign and order of magnitude",
-              1 / 3 < ratio < 3,
-              f"MuJoCo {metrics['between_correction_one_cursor']:.4f} vs Euclidean "
-              f"{metrics['euclidean_between_correction_one_cursor']:.4f} (ratio {ratio:.2f}, within 1/3..3)"),
+        paper("one cursor: the MuJoCo pair (a nonlinear, joint-based model) shares the correction with the Euclidean "
+              "model's sign and order of magnitude",
+              ratio > 0 and abs(decades) < 0.5,
+              f"between-hand correction: MuJoCo {metrics['between_correction_one_cursor']:.4f}, Euclidean "
+              f"{metrics['euclidean_between_correction_one_cursor']:.4f} (ratio {ratio:.2f}, "
+              f"log10 {decades:+.2f}; noise-free, means over the field directions)",
+              quote="very similar results can be obtained with a nonlinear, joint-based model … shared corrections "
+                    "in the one-cursor condition (in the correct order of magnitude) is stable across a wide range "
+                    "of parameters and model specifications",
+              where="Suppl., System Model; Sensitivity Analysis of Arm Stiffness",
+              criterion="the same sign and order of magnitude: ratio > 0 and |log10(MuJoCo / Euclidean)| < 0.5 (the "
+                        "ratio rounds to 10⁰)"),
     ]
     return metrics, claims

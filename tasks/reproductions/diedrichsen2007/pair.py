@@ -27,9 +27,11 @@ import numpy as np
 from ....models.diedrichsen import field_gain_for
 from ...experiments import bimanual as bm
 from ...experiments import bimanual_runs as br
-from .metrics import CURSORS, DIRECTIONS, FIELD_GAIN, STIFFNESS, s1_metrics
+from .metrics import (CURSORS, DIRECTIONS, FIELD_GAIN, STIFFNESS, peak_velocity_ratio, s1_metrics, step_gain_metrics,
+                      trial_corrections)
 
-__all__ = ["L_SITE", "R_SITE", "experiment", "mujoco_corrections", "sweep_point", "gains_metrics", "figS1_runs"]
+__all__ = ["L_SITE", "R_SITE", "experiment", "mujoco_corrections", "sweep_point", "gains_metrics", "movement_window",
+           "figS1_runs"]
 
 L_SITE, R_SITE = bm.PERTURBED_SITE, bm.OTHER_SITE
 
@@ -63,8 +65,19 @@ def sweep_point(args) -> dict:
 
 
 def gains_metrics() -> dict:
-    """offdiag_gain_ratio_{one,two}_cursor of the pair (:func:`mjofc.tasks.experiments.bimanual.offdiag_gain_ratio`)."""
-    return {f"offdiag_gain_ratio_{c}_cursor": bm.offdiag_gain_ratio(experiment(c)) for c in CURSORS}
+    """offdiag_gain_ratio_{one,two}_cursor of the pair (:func:`mjofc.tasks.experiments.bimanual.offdiag_gain_ratio`)
+    and the one-cursor gains' per-step measures (:func:`~.metrics.step_gain_metrics` on
+    :func:`mjofc.tasks.experiments.bimanual.gain_norms`)."""
+    m = {f"offdiag_gain_ratio_{c}_cursor": bm.offdiag_gain_ratio(experiment(c)) for c in CURSORS}
+    return {**m, **step_gain_metrics(*bm.gain_norms(experiment("one")))}
+
+
+def movement_window(resp: br.FieldResponse, c) -> tuple[slice, float, float]:
+    """(window, Σ D0, sign) of a noise-free response on the pair and its correction measures
+    ``c``: as :func:`~.euclidean.movement_window`, on the left hand's x position."""
+    sign = float(np.sign(resp.field_gain))
+    w = slice(0, int(np.searchsorted(resp.time, c.window_s + 1e-9)))
+    return w, float(sign * (resp.uncorrected[L_SITE][w, 0] - resp.base[L_SITE][w, 0]).sum()), sign
 
 
 def figS1_runs(ctx) -> tuple[dict, dict, dict]:
@@ -73,10 +86,11 @@ def figS1_runs(ctx) -> tuple[dict, dict, dict]:
     responses and ``ctx.trials`` noisy trials per condition (the field and its no-field base with
     the same random numbers, one stream per cursor and direction, as on the Euclidean model);
     runs: {cursor: :func:`mujoco_corrections`}; noisy: {(cursor, direction): the field's noisy
-    trials}."""
+    trials}. The corrections over the noisy trials (:func:`~.metrics.trial_corrections`) use the
+    hands' true x positions, as the noise-free measures do."""
     exps = {c: experiment(c) for c in CURSORS}
     runs = {c: mujoco_corrections(c) for c in CURSORS}
-    per, peak, trial_sd, change, noisy = {}, {}, {}, {}, {}
+    per, peak, trial_sd, change, trial, vel_ratio, noisy = {}, {}, {}, {}, {}, {}, {}
     for ci, c in enumerate(CURSORS):
         for j, d in enumerate(DIRECTIONS):
             r = runs[c]["responses"][d]
@@ -88,4 +102,9 @@ def figS1_runs(ctx) -> tuple[dict, dict, dict]:
             noisy[c, d] = res
             trial_sd[c, d] = float(res.hand_vel[L_SITE][:, :, 0].std(axis=0, ddof=1).max())
             change[c, d] = float(np.abs(res.hand[R_SITE][:, :, :2] - base.hand[R_SITE][:, :, :2]).max())
-    return s1_metrics(per, peak, trial_sd, change), runs, noisy
+            w, d0, sign = movement_window(r, per[c, d])
+            trial[c, d] = trial_corrections(sign, d0, res.hand[L_SITE][:, w, 0], res.hand[R_SITE][:, w, 0],
+                                            base.hand[L_SITE][:, w, 0], base.hand[R_SITE][:, w, 0])
+            vel_ratio[c, d] = peak_velocity_ratio(sign, r.field_vel[L_SITE][w, 0] - r.base_vel[L_SITE][w, 0],
+                                                  r.field_vel[R_SITE][w, 0] - r.base_vel[R_SITE][w, 0])
+    return s1_metrics(per, peak, trial_sd, change, trial, vel_ratio), runs, noisy

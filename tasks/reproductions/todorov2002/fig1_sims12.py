@@ -17,7 +17,8 @@ from ....controllers.delay import augment_delay
 from ....controllers.linear_sim import simulate
 from ....controllers.lqg import make_problem, solve_finite_horizon
 from ....models.linear import tj_point_masses
-from .. import Claim, reproduction
+from .. import check, paper, reproduction
+from .criteria import Z, exceeds, log_sd_ratio, se_of_mean, var_difference
 from .figures import plot_fig1, plot_final_point
 from .params import DELAY_STEPS, DT, EFFORT_R, SIGMA_S, SIGMA_U
 
@@ -65,14 +66,15 @@ def final_state_stats(xf: np.ndarray, task_dir: np.ndarray) -> dict:
     bias: mean absolute task error |task_dir · xf| (distance from the zero-error line; Sim 2
     replaces it by the mean distance between the masses, see :func:`run_final_point`);
     aspect ratio: s.d. along the task-irrelevant direction over s.d. along the task-relevant
-    one; mean_sd: the average of the two s.d.
+    one, and ``log_aspect_ratio_se`` the s.e. of its logarithm over trials
+    (:func:`~.criteria.log_sd_ratio`); mean_sd: the average of the two s.d.
     """
     relevant = xf @ task_dir
     irrelevant = xf @ np.array([-task_dir[1], task_dir[0]])
     sd_rel, sd_irr = relevant.std(ddof=1), irrelevant.std(ddof=1)
     return {"bias": float(np.mean(np.abs(relevant))), "aspect_ratio": float(sd_irr / sd_rel),
             "mean_sd": float((sd_rel + sd_irr) / 2), "sd_relevant": float(sd_rel),
-            "sd_irrelevant": float(sd_irr)}
+            "sd_irrelevant": float(sd_irr), "log_aspect_ratio_se": log_sd_ratio(irrelevant, relevant)[1]}
 
 
 # --- build → solve → simulate → measure ----------------------------------------------------
@@ -106,26 +108,49 @@ def fig1(ctx):
     err = p["a"] * x.sum(1) - p["X_star"]
     laws = {"optimal": np.repeat(-err[:, None] / 2, 2, axis=1),
             "desired": p["X_star"] / 2 - p["a"] * x}
-    metrics, finals = {}, {}
+    metrics, finals, comp = {}, {}, {}
     for name, u in laws.items():
         xf = p["a"] * x + u * (1 + p["sigma"] * eps)
         finals[name] = xf
         red = (xf[:, 0] - xf[:, 1]) / np.sqrt(2)
         rel = (xf[:, 0] + xf[:, 1]) / np.sqrt(2)
+        comp[name] = (red, rel, xf.sum(1) - p["X_star"], np.abs(u).mean(1))
         metrics[f"{name}_aspect_ratio"] = float(red.std(ddof=1) / rel.std(ddof=1))
         metrics[f"{name}_task_error_var"] = float(np.var(xf.sum(1) - p["X_star"], ddof=1))
         metrics[f"{name}_mean_abs_u"] = float(np.mean(np.abs(u)))
+        metrics[f"{name}_log_aspect_ratio_se"] = log_sd_ratio(red, rel)[1]
     ctx.save_figure(plot_fig1(finals, p, metrics), "fig1")
+    # the two laws act on the same initial states and noise: their differences are paired
+    lo, se_lo = log_sd_ratio(*comp["optimal"][:2])
+    ld, se_ld = log_sd_ratio(*comp["desired"][:2])
+    d_err, se_err = var_difference(comp["desired"][2], comp["optimal"][2])
+    du = comp["desired"][3] - comp["optimal"][3]
+    d_u, se_u = float(du.mean()), se_of_mean(du)
+    metrics.update(task_error_var_difference_se=se_err, mean_abs_u_difference_se=se_u)
+    crit = f"exceeds 0 by more than {Z:g} standard errors over the {ctx.trials} trials (delta method, paired laws)"
     claims = [
-        Claim("optimal final distribution is elongated in the redundant direction (aspect ratio > 1)",
-              metrics["optimal_aspect_ratio"] > 1.2 and abs(metrics["desired_aspect_ratio"] - 1) < 0.1,
-              f"optimal {metrics['optimal_aspect_ratio']:.3f}, desired {metrics['desired_aspect_ratio']:.3f}"),
-        Claim("optimal law has the smaller task error",
-              metrics["optimal_task_error_var"] < metrics["desired_task_error_var"],
-              f"{metrics['optimal_task_error_var']:.3f} < {metrics['desired_task_error_var']:.3f}"),
-        Claim("optimal law uses smaller controls",
-              metrics["optimal_mean_abs_u"] < metrics["desired_mean_abs_u"],
-              f"{metrics['optimal_mean_abs_u']:.3f} < {metrics['desired_mean_abs_u']:.3f}"),
+        paper("optimal law: the final distribution is elongated in the redundant direction (aspect ratio > 1)",
+              exceeds(lo, se_lo),
+              f"aspect ratio {metrics['optimal_aspect_ratio']:.3f}: log {lo:.3f} = {lo / se_lo:.0f} s.e.",
+              quote="Applying the optimal control law to the (otherwise symmetric) stochastic system produces "
+                    "a variability pattern elongated in the redundant dimension (Fig. 1, left).",
+              where="Fig. 1; main text", criterion=f"log aspect ratio {crit}"),
+        check("desired-state law: the final distribution is symmetric (aspect ratio 1 within "
+              f"{Z:g} s.e.; by construction: under u_i = X*/2 − a x_i the two coordinates are i.i.d.)",
+              abs(ld) < Z * se_ld,
+              f"aspect ratio {metrics['desired_aspect_ratio']:.3f}: log {ld:+.4f} = {ld / se_ld:+.1f} s.e."),
+        paper("optimal law has the smaller task error", exceeds(d_err, se_err),
+              f"task-error variance {metrics['optimal_task_error_var']:.3f} < {metrics['desired_task_error_var']:.3f} "
+              f"(difference {d_err / se_err:.0f} s.e.)",
+              quote="Comparing the two covariance ellipses (Fig. 1, middle) reveals that the optimal control law "
+                    "achieved low task error by allowing variability in the redundant dimension.",
+              where="Fig. 1; main text", criterion=f"the task-error variance difference {crit}"),
+        paper("optimal law uses smaller controls", exceeds(d_u, se_u),
+              f"mean |u| {metrics['optimal_mean_abs_u']:.3f} < {metrics['desired_mean_abs_u']:.3f} "
+              f"(difference {d_u / se_u:.0f} s.e.)",
+              quote="Second, the optimal control signals are smaller than the control signals needed to "
+                    "instantiate the best possible desired state (Fig. 1).",
+              where="Fig. 1; main text", criterion=f"the mean |u| difference {crit}"),
     ]
     return metrics, claims
 
@@ -140,9 +165,21 @@ def _final_point_reproduction(ctx, kind: str, title: str):
                            f"final states ({ctx.trials} trials): aspect ratio {stats['aspect_ratio']:.2f}",
                            title)
     ctx.save_figure(fig, kind)
-    claims = [Claim("final-state distribution elongated orthogonal to the task-error direction "
-                    "(aspect ratio > 1)", stats["aspect_ratio"] > 1.0, f"aspect ratio {stats['aspect_ratio']:.3f}")]
+    metrics["log_aspect_ratio_se"] = stats["log_aspect_ratio_se"]
+    lar, se = np.log(stats["aspect_ratio"]), stats["log_aspect_ratio_se"]
+    claims = [paper("final-state distribution elongated orthogonal to the task-error direction "
+                    "(aspect ratio > 1)", exceeds(lar, se),
+                    f"aspect ratio {stats['aspect_ratio']:.3f}: log {lar:.3f} = {lar / se:.0f} s.e.",
+                    quote=QUOTES[kind], where=f"Fig. 2a; Suppl. Notes §3 (Sim {1 if kind == 'aiming' else 2})",
+                    criterion=f"log aspect ratio exceeds 0 by more than {Z:g} standard errors over the "
+                              f"{ctx.trials} trials (delta method)")]
     return metrics, claims
+
+
+QUOTES = {"aiming": "On different trials, the optimally controlled movement ended in different locations that "
+                    "were clustered along the line of sight-orthogonal to the task-error dimension (Fig. 2a, Aiming).",
+          "intercept": "The state covariance ellipsoid is again orthogonal to the (now different) taskerror "
+                       "dimension (Fig. 2a, Intercept)."}
 
 
 @reproduction("todorov2002-sim1", title="Aiming: end on the line of sight (Sim 1, Fig. 2a)",

@@ -29,8 +29,13 @@ Choices (where the paper leaves a number open; each is a module constant):
   tracking controller. Primary: the literal construction of the main text ("a trajectory-
   tracking controller whose desired trajectory matched the average joint trajectory": targets =
   the mean joint lengths); secondary (``cost_ratio_vs_M_matched``): targets adjusted so that its
-  mean joint trajectory matches. Observed / reshuffled end-effector variance (Fig. 6f right):
-  Var(ΣX_k) / ΣVar(X_k) of the task-optimal controller, averaged over k = 1..N−1.
+  mean joint trajectory matches. The paper's end points, 0.9 at M = 1 and 0.22 at M = 20, are
+  claims at their printed precision; the literal ratio at M = 20 is computed in every run (on its
+  own when the sweep stops below 20) and departs from 0.22 (see the claim's record). Observed /
+  reshuffled end-effector variance (Fig. 6f right): Var(ΣX_k) / ΣVar(X_k) of the task-optimal
+  controller, averaged over k = 1..N−1.
+* Trends over M are claimed with Spearman's ρ of the stated sign at p < 0.01 (:mod:`.criteria`);
+  the numbers are exact, so p measures how consistently the ranks follow M.
 """
 
 from __future__ import annotations
@@ -43,7 +48,8 @@ from ....controllers.lqg import ConvergenceError
 from ....controllers.open_loop import open_loop_policy
 from ...analysis.stats import spearman
 from ...outputs.executor import run_map
-from .. import Claim, reproduction
+from .. import departure, paper, reproduction
+from .criteria import P_TREND, rounds_to, trend
 from .figures_pole import plot_sim8
 from .pole import SIGMA, level_rows, pole, processes, solve, target_steps
 
@@ -53,6 +59,8 @@ W_FORCE = 0.01                         # Suppl. §2 force weight (force errors i
 SIM8_M = 2
 SWEEP_M = tuple(range(1, 21))
 SWEEP_M_QUICK = (1, 2, 3, 4, 6, 8)
+PAPER_RATIO = {1: 0.9, 20: 0.22}       # the cost ratio's printed values (main text)
+RATIO_M20_RECORDED = (0.28, 0.31)      # the departure's recorded range (exact: 0.295)
 
 
 # --- build: tracking controllers (literal and with matched means) --------------------------
@@ -220,6 +228,18 @@ def caption_scale(policy, E: dict, u_mean: np.ndarray) -> np.ndarray:
     return 100 * np.array([jr / ur, jr / fr, 1.0, 1.0, 1.0])
 
 
+def literal_cost_ratio(M: int) -> float:
+    """The task-optimal controller's expected task cost over the literal joint-tracking
+    controller's (targets = the mean joint lengths), as in :func:`_sweep_point`."""
+    reach = pole(M)
+    p, lqg = reach.policy, reach.lqg
+    prob, c, N = p.problem, lqg.blocks["const"].start, p.N
+    E = level_rows(lqg, M)
+    times = list(range(1, N))
+    lit = literal_tracking(prob, E["Jnt"], times, p.x_mean[times] @ E["Jnt"].T, c, 1.0 / (len(times) + 2))
+    return float(p.expected_cost / moments(lit, plant=prob).expected_cost)
+
+
 def _sweep_point(M: int) -> dict:
     """One M of the Fig. 6f-right sweep (module level: picklable)."""
     reach = pole(M)
@@ -288,22 +308,55 @@ def sim8(ctx):
     obs, resh = np.array(metrics["observed_ee_var_vs_M"]), np.array(metrics["reshuffled_ee_var_vs_M"])
     Mv = np.array(metrics["M_values"])
     gap = resh - obs
-    rho, rho_m, rho_gap = (spearman(Mv, ratio).rho, spearman(Mv, ratio_m).rho,
-                           spearman(Mv[Mv > 1], gap[Mv > 1]).rho)
+    tr, tr_m, tr_gap = spearman(Mv, ratio), spearman(Mv, ratio_m), spearman(Mv[Mv > 1], gap[Mv > 1])
+    rho, rho_m, rho_gap = tr.rho, tr_m.rho, tr_gap.rho
     lit_own = [int(np.argmin(raw_lit[:, j])) for j in range(5)]
+    # the paper's end points: M = 1 is in every sweep; M = 20 only in the full one
+    r1 = float(ratio[Mv == 1][0])
+    r20 = float(ratio[Mv == 20][0]) if 20 in Mv else literal_cost_ratio(20)
+    metrics["cost_ratio_M20"] = r20
+    where = "Fig. 6f (right); main text; Suppl. Notes §3 (Sim 8)"
+    printed = "The cost ratio varied from 0.9 for M = 1 to 0.22 for M = 20 (Sim 8)."
+    exact = "exact moments (no sampling error)"
     claims = [
-        Claim("M = 2: each level's variability is lowest when the index of performance is on that level",
+        paper("M = 2: each level's variability is lowest when the index of performance is on that level",
               own == list(range(5)),
               f"argmin index per level {[LEVELS[i] for i in own]} (means matched; with literal targets "
-              f"{[LEVELS[i] for i in lit_own]})"),
-        Claim("cost ratio (optimal / joint tracking) < 1 and falling with M (Spearman < −0.9)",
-              bool(np.all(ratio < 1) and rho < -0.9),
-              f"{ratio[0]:.2f} at M = {Mv[0]} to {ratio[-1]:.2f} at M = {Mv[-1]}, rho {rho:+.2f} (paper 0.9 to "
-              f"0.22); with matched means {ratio_m[0]:.3f} to {ratio_m[-1]:.3f}, rho {rho_m:+.2f}"),
-        Claim("observed < reshuffled end-effector variance for M > 1, the gap growing with M (Spearman > 0.9)",
-              bool(np.all(obs[Mv > 1] < resh[Mv > 1]) and rho_gap > 0.9),
+              f"{[LEVELS[i] for i in lit_own]})",
+              quote="On each level, variability reached its minimum … when the index of performance was "
+                    "specified on the same level (Fig. 6c).", where="Fig. 6c; main text; Suppl. Notes §3 (Sim 8)",
+              criterion=f"on every one of the five levels the least variable of the five controllers is the one "
+                        f"whose index is on that level; {exact}"),
+        paper("cost ratio (optimal / joint tracking) < 1 at every M and falling with M",
+              bool(np.all(ratio < 1) and trend(rho, tr.p, -1)),
+              f"{ratio[0]:.2f} at M = {Mv[0]} to {ratio[-1]:.2f} at M = {Mv[-1]}, rho {rho:+.2f} (p={tr.p:.1g}); "
+              f"with matched means {ratio_m[0]:.3f} to {ratio_m[-1]:.3f}, rho {rho_m:+.2f}",
+              quote="At the same time, the performance achieved by the optimal controller improved relative to the "
+                    "performance of a trajectorytracking controller whose desired trajectory matched the average "
+                    "joint trajectory of the optimal controller.", where=where,
+              criterion=f"ratio < 1 at each of the {len(Mv)} values of M and Spearman rho < 0 with p < "
+                        f"{P_TREND:g} over them; {exact}"),
+        paper("cost ratio 0.9 at M = 1", rounds_to(r1, PAPER_RATIO[1], 1), f"{r1:.3f} (paper 0.9)",
+              quote=printed, where=where,
+              criterion=f"rounds to the paper's 0.9 at its printed precision (0.85 ≤ ratio < 0.95); {exact}"),
+        departure("cost ratio 0.22 at M = 20", rounds_to(r20, PAPER_RATIO[20], 2),
+                  f"{r20:.3f} (paper 0.22); with matched means 0.97 at every M",
+                  quote=printed, where=where,
+                  reason="The paper specifies the tracking controller only as one 'whose desired trajectory matched "
+                         "the average joint trajectory'. Taken literally (targets = the task-optimal mean joint "
+                         "lengths at every step, weight 1/(P + 2)), the tracker's mean sags under gravity away from "
+                         "its targets (tracking_mean_deviation_vs_M: 1.0 cm at M = 1 to 3.6 cm at M = 8), which is "
+                         "what makes it costly: the ratio falls from 0.92 at M = 1 (paper 0.9) to 0.29 at M = 20. "
+                         "With its targets adjusted until its mean matches (Suppl. §4's procedure, "
+                         "cost_ratio_vs_M_matched) the ratio is 0.97 at every M. The paper's 0.22 lies beyond both "
+                         "readings; the construction behind it is not printed.",
+                  measured=r20, expected=RATIO_M20_RECORDED),
+        paper("observed < reshuffled end-effector variance for every M > 1, the gap growing with M",
+              bool(np.all(obs[Mv > 1] < resh[Mv > 1]) and trend(rho_gap, tr_gap.p, +1)),
               f"gap {gap[Mv > 1][0] * 1e4:.3f} cm² at M = {Mv[Mv > 1][0]} to {gap[-1] * 1e4:.3f} cm² at M = {Mv[-1]}, "
-              f"rho {rho_gap:+.2f}"),
+              f"rho {rho_gap:+.2f} (p={tr_gap.p:.1g})",
+              quote="This measure increased with mechanical complexity (Fig. 6f, right).", where=where,
+              criterion=f"observed < reshuffled at each M > 1 and Spearman rho > 0 with p < {P_TREND:g} over the "
+                        f"{int((Mv > 1).sum())} values of M > 1; {exact}"),
     ]
     return metrics, claims
-

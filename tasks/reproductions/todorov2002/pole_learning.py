@@ -19,6 +19,13 @@ Choices (where the paper leaves a number open; each is a module constant):
   (5,000, as in the paper; 5 runs). One evaluation takes ~2–4 ms, so the paper's full size
   (25,000 evaluations) takes 1–2 min on 2 cores and is the default; ``--quick`` uses 2 runs of
   2,000 evaluations; ``--trials`` sets the trials per evaluation (100 as in the paper).
+* "Redundancy is useful long before the optimal law": the ratio reshuffled/observed end-effector
+  variance of the best law found grows over that of the initial law by more than 3 standard
+  errors while at least 10 % of the cost excess (initial − optimal) is left. A law optimized on
+  a run's fixed noise draws looks better on them than it is, so the ratio is measured on fresh
+  draws (:data:`FRESH_TRIALS` trials, another seed), its s.e. by resampling those trials
+  (:data:`BOOTSTRAP` resamples, the initial and the best law on the same resampled trials).
+  "Learning lowers the cost" is a check: the reported cost is the running minimum.
 * :class:`PostureEvaluator` runs its own time loop rather than
   :func:`mjofc.controllers.linear_sim.simulate`: a stationary law evaluated thousands of times
   on one fixed set of noise draws (drawn once, reused by every evaluation), with the cost
@@ -32,7 +39,8 @@ import numpy as np
 from ....controllers.linear_sim import sqrt_psd
 from ....controllers.open_loop import optimal_open_loop
 from ...outputs.executor import run_map
-from .. import Claim, reproduction
+from .. import check, paper, reproduction
+from .criteria import Z, exceeds
 from .figures_pole import plot_sim10
 from .pole import EFFORT_R, level_rows, pole, processes, solve
 
@@ -42,9 +50,8 @@ POSTURE_DESIGN_STEPS = 401             # 4-s horizon for the stationary optimum
 EVALUATIONS, RUNS = 5000, 5            # Sim 10 (paper)
 EVALUATIONS_QUICK, RUNS_QUICK = 2000, 2
 CURVE_EVERY = 50                       # Sim 10 curves: every 50 evaluations
-RATIO_GROWTH = 1.5                     # reshuffled/observed must grow this much; one
-                                       # 100-trial variance has a 14 % s.e. (√(2/99)), a ratio of
-                                       # two ≈ 20 %, so 1.5× is > 2 s.e. (default run: 1.51 → 3.40)
+FRESH_TRIALS, BOOTSTRAP = 1000, 200    # the claim's variances: fresh draws, resampled
+EXCESS_LEFT = 0.1                      # "long before the optimum": ≥ 10 % of the cost excess left
 
 
 # --- build and solve -----------------------------------------------------------------------
@@ -101,6 +108,14 @@ class PostureEvaluator:
         self.trials = trials
 
     def __call__(self, L: np.ndarray):
+        cost, ee, jnt = self.samples(L)
+        if not np.isfinite(cost):
+            return np.inf, np.inf, np.inf
+        return float(cost), float(ee.var(1, ddof=1).mean()), float(jnt.var(1, ddof=1).sum(1).mean())
+
+    def samples(self, L: np.ndarray):
+        """(cost, end-effector error (kept steps, trials), joint lengths (kept steps, trials, M))
+        of the law ``L`` on this evaluator's noise draws."""
         d, skip, steps = self.d, POSTURE_SKIP, POSTURE_STEPS
         LT = -np.asarray(L, float).T
         Fh = self.AKHT + LT @ self.BT
@@ -119,10 +134,22 @@ class PostureEvaluator:
                 xn = x @ self.AT + (u * self.gain[t]) @ self.BT
                 xh = xh @ Fh + x @ self.HKT + self.sensor_K[t]
                 x = xn
-        cost = cost / self.trials
-        if not np.isfinite(cost):
-            return np.inf, np.inf, np.inf
-        return float(cost), float(ee.var(1, ddof=1).mean()), float(jnt.var(1, ddof=1).sum(1).mean())
+        return cost / self.trials, ee, jnt
+
+
+def variance_ratio_boot(samples, rng, resamples: int = BOOTSTRAP):
+    """Observed and reshuffled end-effector variance of each law's ``samples`` ({name: (cost, ee,
+    jnt)} on the same noise draws), and ``resamples`` replicates of both on trials resampled with
+    replacement (the same resample for every law). Returns {name: (observed, reshuffled,
+    observed (resamples,), reshuffled (resamples,))}."""
+    trials = next(iter(samples.values()))[1].shape[1]
+    idx = rng.integers(0, trials, (resamples, trials))
+    out = {}
+    for name, (_, ee, jnt) in samples.items():
+        obs = np.array([ee[:, i].var(1, ddof=1).mean() for i in idx])
+        resh = np.array([jnt[:, i].var(1, ddof=1).sum(1).mean() for i in idx])
+        out[name] = (float(ee.var(1, ddof=1).mean()), float(jnt.var(1, ddof=1).sum(1).mean()), obs, resh)
+    return out
 
 
 def _learning_run(args) -> dict:
@@ -132,11 +159,13 @@ def _learning_run(args) -> dict:
     design = posture_design()
     ev = PostureEvaluator(design, trials, np.random.default_rng(seed))
     shape = design["L_open"].shape
-    hist = []
+    hist, best_law = [], [np.inf, design["L_open"]]
 
     def f(p):
         v = ev(p.reshape(shape))
         hist.append(v)
+        if v[0] < best_law[0] and len(hist) <= evaluations:   # the best law within the budget
+            best_law[:] = [v[0], p.reshape(shape).copy()]
         return v[0]
 
     res = scipy.optimize.minimize(f, design["L_open"].ravel(), method="Nelder-Mead",
@@ -148,7 +177,11 @@ def _learning_run(args) -> dict:
         arg[i] = i if h[i, 0] < h[arg[i - 1], 0] else arg[i - 1]
     marks = np.unique(np.r_[np.arange(0, len(h), CURVE_EVERY), len(h) - 1])
     opt = ev(design["L_opt"])
-    return {"evaluations": int(len(h)), "marks": marks + 1, "cost": best[marks],
+    # the claim's variances: the initial and the best law on fresh noise draws
+    fresh = PostureEvaluator(design, FRESH_TRIALS, np.random.default_rng(list(seed) + [1]))
+    boot = variance_ratio_boot({"initial": fresh.samples(design["L_open"]), "best": fresh.samples(best_law[1])},
+                               np.random.default_rng(list(seed) + [2]))
+    return {"evaluations": int(len(h)), "marks": marks + 1, "cost": best[marks], "fresh": boot,
             "observed": h[arg[marks], 1], "reshuffled": h[arg[marks], 2],
             "cost_initial": float(h[0, 0]), "cost_final": float(best[-1]),
             "observed_initial": float(h[0, 1]), "reshuffled_initial": float(h[0, 2]),
@@ -201,18 +234,36 @@ def sim10(ctx):
                      np.array(metrics["reshuffled_ee_var_curve"]), metrics["observed_ee_var_optimal"],
                      metrics["reshuffled_ee_var_optimal"], metrics["evaluations_to_half_optimal_gap"])
     ctx.save_figure(fig, "sim10")
+    # reshuffled/observed of the best law over the initial one, on fresh draws (runs averaged as
+    # the curves are); its s.e. from the resampled trials
+    fr = [o["fresh"] for o in out]
+    avg_f = lambda law, j: np.mean([f[law][j] for f in fr], axis=0)
+    growth = (avg_f("best", 1) / avg_f("best", 0)) / (avg_f("initial", 1) / avg_f("initial", 0))
+    growth_b = (avg_f("best", 3) / avg_f("best", 2)) / (avg_f("initial", 3) / avg_f("initial", 2))
+    log_g, se_g = float(np.log(growth)), float(np.std(np.log(growth_b), ddof=1))
+    metrics["reshuffled_over_observed_fresh"] = {"initial": float(avg_f("initial", 1) / avg_f("initial", 0)),
+                                                 "best": float(avg_f("best", 1) / avg_f("best", 0))}
+    metrics["ratio_growth_fresh"] = float(growth)
+    metrics["log_ratio_growth_fresh_se"] = se_g
+    every = bool(np.all(obs_c[excess_c >= EXCESS_LEFT] < resh_c[excess_c >= EXCESS_LEFT]))
     claims = [
-        Claim("learning lowers the cost of the feedback law (every run)",
+        check("learning lowers the cost of the feedback law (every run; the reported cost is the running "
+              "minimum, so it cannot rise)",
               bool(cf < c0 and all(o["cost_final"] < o["cost_initial"] for o in out)),
               f"{c0:.6f} → {cf:.6f} (optimal law {co:.6f}); {(c0 - cf) / (c0 - co):.0%} of the way"),
-        Claim("redundancy is exploited long before the optimal law is reached: observed < reshuffled "
-              "end-effector variance at every evaluation with ≥ 10 % of the cost excess left, and "
-              f"reshuffled/observed grows during learning (final ≥ {RATIO_GROWTH:g} × initial)",
-              bool(np.all(obs_c[excess_c >= 0.1] < resh_c[excess_c >= 0.1])
-                   and ratio[-1] >= RATIO_GROWTH * ratio[0] and excess_c[-1] >= 0.1),
-              f"reshuffled/observed {ratio[0]:.2f} → {ratio[-1]:.2f} (optimal law {ratio_opt:.1f}) with "
-              f"{excess_c[-1]:.0%} of the cost excess left; {where}; gap initial {gap0 * 1e4:.3f}, "
-              f"final {gap[-1] * 1e4:.3f}, optimal {gap_opt * 1e4:.3f} cm²"),
+        paper("redundancy is exploited long before the optimal law is reached: reshuffled/observed end-effector "
+              "variance grows during learning while the cost is still far from optimal",
+              exceeds(log_g, se_g) and excess_c[-1] >= EXCESS_LEFT,
+              f"on fresh draws reshuffled/observed {metrics['reshuffled_over_observed_fresh']['initial']:.2f} → "
+              f"{metrics['reshuffled_over_observed_fresh']['best']:.2f} ({growth:.2f}×, log {log_g:.2f} = "
+              f"{log_g / se_g:.1f} s.e.) with {excess_c[-1]:.0%} of the cost excess left; on the learning draws "
+              f"{ratio[0]:.2f} → {ratio[-1]:.2f} (optimal law {ratio_opt:.1f}), observed < reshuffled at every "
+              f"evaluation with ≥ {EXCESS_LEFT:.0%} excess left: {every}; {where}; gap initial {gap0 * 1e4:.3f}, "
+              f"final {gap[-1] * 1e4:.3f}, optimal {gap_opt * 1e4:.3f} cm²",
+              quote="The algorithm quickly discovered that redundancy is useful—long before the optimal feedback "
+                    "law was found (Fig. 6f, left).", where="Fig. 6f (left); main text; Suppl. Notes §3 (Sim 10)",
+              criterion=f"log(reshuffled/observed of the best law ÷ that of the initial law) exceeds 0 by more "
+                        f"than {Z:g} standard errors (bootstrap over {FRESH_TRIALS} fresh trials), with at least "
+                        f"{EXCESS_LEFT:.0%} of the cost excess (initial − optimal) left"),
     ]
     return metrics, claims
-

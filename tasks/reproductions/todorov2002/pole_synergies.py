@@ -12,6 +12,14 @@ Choices (where the paper leaves a number open; each is a module constant):
   before each target.
 * Sim 7 statistics: s.d. over trials at each time, "averaged over time" over k = 1..N−1 (the
   start is deterministic); "mean range" = max − min over time of the mean.
+* Criteria. "Keeping X_2 constant": X2's sampled mean stays at its (deterministic) start value
+  within sampling error, |mean − start| < 4 s.e. (s.e. = s.d./√n) at every time at which X2
+  varies over trials (k ≥ 3; Bonferroni over the ~100 times: a family-wise false-alarm rate
+  below 1 %). "Fluctuates as
+  much as": X2's s.d. within ±25 % of the mean s.d. of X1 and X3 (the paper prints no number);
+  "substantially more than the end-effector": above that band, X2's s.d. > 1.25 × the end
+  effector's. The rank bound and the one-per-target drops are structural (see above): they are
+  reported as checks.
 """
 
 from __future__ import annotations
@@ -20,13 +28,15 @@ import numpy as np
 
 from ....controllers.linear_sim import moments, simulate
 from ...sim.closed_loop import run_closed_loop
-from .. import Claim, reproduction
+from .. import check, paper, reproduction
 from .figures_pole import plot_sim7
 from .pole import DT, TARGET_OFFSETS, TARGET_TIMES, level_rows, pole, target_steps
 
 # --- parameters (Suppl. §3; choices in the module docstring) -------------------------------
 SIM7_M = (3, 10)
 RANK_RTOL = 1e-6                       # synergy count: σ > 1e-6 · max σ over the movement
+CONSTANT_Z = 4.0                       # "constant": |mean − start| < 4 s.e. at every time (Bonferroni)
+AS_MUCH_AS = 0.25                      # "as much as": within ±25 %
 
 
 # --- measure -------------------------------------------------------------------------------
@@ -57,7 +67,7 @@ def joint_stats(x: np.ndarray, E: dict) -> dict:
     J = x @ E["Jnt"].T              # (trials, N, M)
     z = x @ E["Trj"][0]             # (trials, N)
     return {"jnt_mean": J.mean(0), "jnt_sd": J.std(0, ddof=1),
-            "ee_mean": z.mean(0), "ee_sd": z.std(0, ddof=1)}
+            "ee_mean": z.mean(0), "ee_sd": z.std(0, ddof=1), "trials": x.shape[0]}
 
 
 def drops_follow_targets(rank: np.ndarray, steps) -> tuple[bool, list[int]]:
@@ -95,6 +105,11 @@ def sim7(ctx):
     for k in range(3):
         metrics[f"x{k + 1}_mean_range_M3"] = float(np.ptp(s3["jnt_mean"][:, k]))
         metrics[f"x{k + 1}_sd_M3"] = float(s3["jnt_sd"][1:, k].mean())
+    # X2's mean against its start value, in standard errors, at every time at which X2 varies over
+    # trials (s.d. > 1 µm: from k = 3 on; a control reaches a position through force and velocity)
+    vary = np.flatnonzero(s3["jnt_sd"][:, 1] > 1e-6)
+    z2 = (s3["jnt_mean"][vary, 1] - s3["jnt_mean"][0, 1]) / (s3["jnt_sd"][vary, 1] / np.sqrt(s3["trials"]))
+    metrics["x2_mean_max_abs_z_M3"] = float(np.abs(z2).max())
     metrics["ee_mean_range_M3"] = float(np.ptp(s3["ee_mean"]))
     metrics["ee_sd_M3"] = float(s3["ee_sd"][1:].mean())
     # where the mean end effector passes the targets: the effort cost shrinks each excursion
@@ -126,17 +141,35 @@ def sim7(ctx):
     sd1, sd2, sd3, sde = (metrics[k] for k in ("x1_sd_M3", "x2_sd_M3", "x3_sd_M3", "ee_sd_M3"))
     rank = st[10]["rank"]
     ok, drops = drops_follow_targets(rank, target_steps())
+    z2max = metrics["x2_mean_max_abs_z_M3"]
+    ratio2 = 2 * sd2 / (sd1 + sd3)
+    where = "Fig. 6a; main text; Suppl. Notes §3 (Sim 7)"
+    fluct = "X_2 fluctuates as much as X_1 and X_3"
     claims = [
-        Claim("M = 3: the mean of X2 is nearly constant (range < 10 % of X1's and X3's)",
-              r2 < 0.1 * min(r1, r3), f"mean ranges X1 {r1 * 100:.2f}, X2 {r2 * 100:.3f}, X3 {r3 * 100:.2f} cm"),
-        Claim("M = 3: X2 fluctuates as much as X1 and X3 (s.d. within 25 % of their mean s.d.)",
-              sd2 >= 0.75 * (sd1 + sd3) / 2,
-              f"s.d. X1 {sd1 * 100:.2f}, X2 {sd2 * 100:.2f}, X3 {sd3 * 100:.2f} cm; ratio {2 * sd2 / (sd1 + sd3):.2f}"),
-        Claim("M = 3: X2 fluctuates more than the end effector", sd2 > sde,
-              f"s.d. X2 {sd2 * 100:.2f} > end effector {sde * 100:.2f} cm"),
-        Claim("M = 10: at most 4 of the 19 control dimensions are used at any time",
+        paper("M = 3: the mean of X2 stays constant (X1 and X3 carry the movement)", z2max < CONSTANT_Z,
+              f"X2's mean within {z2max:.1f} s.e. of its start at every time; mean ranges X1 {r1 * 100:.2f}, "
+              f"X2 {r2 * 100:.3f}, X3 {r3 * 100:.2f} cm (exact X2 range "
+              f"{metrics['exact_x_mean_range_M3'][1] * 100:.1e} cm)",
+              quote="The optimal controller (Sim 7) seems to be keeping X_2 constant and only using X_1 and X_3 "
+                    "to accomplish the task.", where=where,
+              criterion=f"|mean X2 − its start| < {CONSTANT_Z:g} standard errors over the {ctx.trials} trials at "
+                        f"every one of the {len(vary)} times at which X2 varies (Bonferroni: family-wise false "
+                        f"alarm < 1 %)"),
+        paper("M = 3: X2 fluctuates as much as X1 and X3 (s.d. within ±25 % of their mean s.d.)",
+              abs(ratio2 - 1) <= AS_MUCH_AS,
+              f"s.d. X1 {sd1 * 100:.2f}, X2 {sd2 * 100:.2f}, X3 {sd3 * 100:.2f} cm; ratio {ratio2:.2f}",
+              quote=fluct, where=where,
+              criterion=f"{1 - AS_MUCH_AS:g} ≤ s.d.(X2) / mean s.d.(X1, X3) ≤ {1 + AS_MUCH_AS:g} (two-sided; "
+                        f"'as much as' read as equal within a quarter, the paper prints no number)"),
+        paper("M = 3: X2 fluctuates substantially more than the end effector", sd2 > (1 + AS_MUCH_AS) * sde,
+              f"s.d. X2 {sd2 * 100:.2f} vs end effector {sde * 100:.2f} cm ({sd2 / sde:.2f}×)",
+              quote=fluct + " , and substantially more than the end-effector (Fig. 6a).", where=where,
+              criterion=f"s.d.(X2) > {1 + AS_MUCH_AS:g} × s.d.(end effector): above the band that 'as much as' "
+                        f"allows"),
+        check("M = 10: at most 4 of the 19 control dimensions are used at any time (structural: rank L[t] ≤ "
+              "the number of targets ahead)",
               int(rank.max()) <= 4, f"max rank {int(rank.max())} of {metrics['control_dims_M10']}"),
-        Claim("M = 10: one synergy fewer after each target", ok,
+        check("M = 10: one synergy fewer after each target (structural: one target fewer ahead)", ok,
               f"rank drops at control steps {drops} (targets at steps {target_steps()}); "
               f"ranks in the four segments {[int(rank[s - 12]) for s in target_steps()]}"),
     ]

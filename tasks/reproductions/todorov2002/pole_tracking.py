@@ -27,7 +27,8 @@ import numpy as np
 from ....controllers.linear_sim import simulate
 from ...analysis.stats import circular_mean_sd
 from ...outputs.executor import run_map
-from .. import Claim, reproduction
+from .. import paper, reproduction
+from .criteria import Z, exceeds, se_of_mean
 from .figures_pole import plot_sim9
 from .pole import DT, EFFORT_R, level_rows, pole, processes, solve
 
@@ -36,6 +37,9 @@ SIN_CENTER, SIN_AMPLITUDE, SIN_STEPS = 0.6, 0.1, 500
 FREQS = tuple(np.round(np.arange(1.5, 4.0001, 0.1), 2))
 FREQS_QUICK = tuple(np.round(np.arange(1.5, 4.0001, 0.25), 2))
 KICK_FREQ, KICK_TIME, KICK_FORCE_SD, KICK_WINDOW = 2.0, 2.5, 30.0, 0.5   # Hz, s, N, s
+BOOTSTRAP = 200                        # resamples of the trials for the s.e. of a circular s.d.
+IN_PHASE, ANTI_PHASE = 45.0, 135.0     # |phase| nearer 0° (180°) than the quadrature ±90°
+SHARP_HZ = 0.5                         # "fairly sharp": a fifth of the 1.5–4-Hz range
 
 
 # --- build and solve -----------------------------------------------------------------------
@@ -94,10 +98,16 @@ def _phase_point(args) -> dict:
     pol, reach = sinusoid_policy(freq)
     E = level_rows(reach.lqg, 2)
     sim = simulate(pol, trials, np.random.default_rng(seed))
-    ph = relative_phase(sim.x @ E["Jnt"][0], sim.x @ E["Trj"][0], freq)
+    x1, ee = sim.x @ E["Jnt"][0], sim.x @ E["Trj"][0]
+    per_trial = [relative_phase(x1[k:k + 1], ee[k:k + 1], freq) for k in range(trials)]
+    ph = np.concatenate(per_trial)              # = relative_phase(x1, ee, freq), pooled over trials
     mean, sd = circular_mean_sd(ph)
+    # s.e. of the circular s.d. by resampling whole trials (a trial's minima are not independent)
+    rng = np.random.default_rng(list(seed) + [1])
+    boot = [circular_mean_sd(np.concatenate([per_trial[k] for k in rng.integers(0, trials, trials)]))[1]
+            for _ in range(BOOTSTRAP)]
     x1m, eem = (pol.x_mean @ E["Jnt"][0])[100:400], (pol.x_mean @ E["Trj"][0])[100:400]
-    return {"freq": float(freq), "phase": mean, "sd": sd, "n": int(len(ph)),
+    return {"freq": float(freq), "phase": mean, "sd": sd, "sd_se": float(np.std(boot, ddof=1)), "n": int(len(ph)),
             "amp_x1": float(np.ptp(x1m)), "amp_ee": float(np.ptp(eem)),
             "mean_phase": mean_path_phase(x1m, eem, freq)}
 
@@ -129,7 +139,8 @@ def sim9(ctx):
     jobs = [(float(f), ctx.trials, [ctx.seed, 9, i]) for i, f in enumerate(freqs)]
     pts = run_map(_phase_point, jobs, label="sim9 freq", processes=processes(ctx))
     metrics = {"freqs_hz": [p["freq"] for p in pts], "relative_phase_deg": [p["phase"] for p in pts],
-               "phase_sd_deg": [p["sd"] for p in pts], "n_minima": [p["n"] for p in pts],
+               "phase_sd_deg": [p["sd"] for p in pts], "phase_sd_se_deg": [p["sd_se"] for p in pts],
+               "n_minima": [p["n"] for p in pts],
                "mean_amplitude_x1_m": [p["amp_x1"] for p in pts], "mean_amplitude_ee_m": [p["amp_ee"] for p in pts],
                "mean_path_phase_deg": [p["mean_phase"] for p in pts]}
     # perturbation test
@@ -147,6 +158,10 @@ def sim9(ctx):
     rms1, rmse = np.sqrt((d1 ** 2).mean(0)), np.sqrt((de ** 2).mean(0))
     metrics["perturbation_dev_intermediate_m"] = float(rms1[win].max())
     metrics["perturbation_dev_end_effector_m"] = float(rmse[win].max())
+    # s.e. of each peak RMS at its time: s.e.(rms²)/(2 rms) (delta method over trials)
+    k1, ke = win.start + int(np.argmax(rms1[win])), win.start + int(np.argmax(rmse[win]))
+    metrics["perturbation_dev_intermediate_se_m"] = se_of_mean(d1[:, k1] ** 2) / (2 * rms1[k1])
+    metrics["perturbation_dev_end_effector_se_m"] = se_of_mean(de[:, ke] ** 2) / (2 * rmse[ke])
     metrics["perturbation_dev_end_effector_after_window_m"] = float(rmse[win.stop])
     metrics["perturbation_ctrl_sd_N"] = KICK_FORCE_SD * scale
     t = np.arange(pol.N) * DT
@@ -159,30 +174,54 @@ def sim9(ctx):
 
     f = np.array(metrics["freqs_hz"])
     ph, sd = np.abs(np.array(metrics["relative_phase_deg"])), np.array(metrics["phase_sd_deg"])
+    sd_se = np.array(metrics["phase_sd_se_deg"])
     low, high = f <= f[0] + 0.2 * (f[-1] - f[0]) + 1e-9, f >= f[-1] - 0.2 * (f[-1] - f[0]) - 1e-9
-    below = np.flatnonzero(np.cumprod(ph < 45))                 # leading run of |phase| < 45°
-    above = np.flatnonzero(np.cumprod((ph > 135)[::-1]))        # trailing run of |phase| > 135°
+    below = np.flatnonzero(np.cumprod(ph < IN_PHASE))                 # leading run in phase
+    above = np.flatnonzero(np.cumprod((ph > ANTI_PHASE)[::-1]))       # trailing run anti-phase
     f_lo = f[below[-1]] if len(below) else np.nan
     f_hi = f[::-1][above[-1]] if len(above) else np.nan
-    sharp = bool(np.isfinite(f_lo) and np.isfinite(f_hi) and 0 < f_hi - f_lo <= 0.5 + 1e-9)
+    sharp = bool(np.isfinite(f_lo) and np.isfinite(f_hi) and 0 < f_hi - f_lo <= SHARP_HZ + 1e-9)
     jmax = int(np.argmax(sd))
-    fluct = bool(sharp and f_lo - 0.3 - 1e-9 <= f[jmax] <= f_hi + 0.3 + 1e-9
-                 and sd[jmax] >= 1.5 * max(sd[low].mean(), sd[high].mean()))
+    band = (f >= f_lo - 1e-9) & (f <= f_hi + 1e-9) if sharp else np.zeros(len(f), bool)
+    # the transition's largest s.d. against each end's mean s.d., in standard errors
+    z_end = [(sd[jmax] - sd[e].mean()) / np.hypot(sd_se[jmax], np.sqrt((sd_se[e] ** 2).sum()) / e.sum())
+             for e in (low, high)]
+    fluct = bool(band[jmax] and all(z > Z for z in z_end))
     metrics["transition_hz"] = [float(f_lo), float(f_hi)]
     d1m, dem = metrics["perturbation_dev_intermediate_m"], metrics["perturbation_dev_end_effector_m"]
+    se_d = float(np.hypot(metrics["perturbation_dev_intermediate_se_m"], metrics["perturbation_dev_end_effector_se_m"]))
+    where = "Fig. 6e; main text; Suppl. Notes §3 (Sim 9)"
+    modes = "We found two preferred modes—in phase and 180° out of phase, with a fairly sharp transition between them."
+    quad = f"in phase: |phase| < {IN_PHASE:g}°, anti-phase: |phase| > {ANTI_PHASE:g}° (nearer the mode than quadrature)"
     claims = [
-        Claim("after the perturbation the intermediate point deviates more than the end effector", d1m > dem,
-              f"peak RMS deviation X1 {d1m * 100:.2f} cm vs end effector {dem * 100:.2f} cm (ratio {d1m / dem:.1f})"),
-        Claim("relative phase near 0° at low and near 180° at high frequencies (|phase| < 30° in the lowest "
-              "fifth, > 150° in the highest)", bool(np.all(ph[low] < 30) and np.all(ph[high] > 150)),
+        paper("after the perturbation the intermediate point deviates more than the end effector",
+              exceeds(d1m - dem, se_d),
+              f"peak RMS deviation X1 {d1m * 100:.2f} cm vs end effector {dem * 100:.2f} cm (ratio {d1m / dem:.1f}, "
+              f"{(d1m - dem) / se_d:.0f} s.e.); end effector {metrics['perturbation_dev_end_effector_after_window_m'] * 100:.3f} "
+              f"cm {KICK_WINDOW:g} s after the kick",
+              quote="The perturbation caused large changes in the trajectory of the intermediate point, whereas the "
+                    "end-effector trajectory quickly returned to the specified sinusoid.",
+              where="Fig. 6d; main text; Suppl. Notes §3 (Sim 9)",
+              criterion=f"the difference of the peak RMS deviations in the {KICK_WINDOW:g} s after the kick exceeds "
+                        f"{Z:g} standard errors over the {ctx.trials} trials (delta method)"),
+        paper("relative phase in phase at low and 180° out of phase at high frequencies",
+              bool(np.all(ph[low] < IN_PHASE) and np.all(ph[high] > ANTI_PHASE)),
               f"|phase| {ph[low].max():.0f}° max at {f[low].min():g}–{f[low].max():g} Hz, "
-              f"{ph[high].min():.0f}° min at {f[high].min():g}–{f[high].max():g} Hz"),
-        Claim("sharp transition: from |phase| < 45° to > 135° within 0.5 Hz", sharp,
-              f"last in-phase {f_lo:g} Hz, first anti-phase {f_hi:g} Hz"),
-        Claim("larger phase fluctuations in the transition (max circular s.d. within 0.3 Hz of it, ≥ 1.5× "
-              "either end's mean)", fluct,
-              f"max s.d. {sd[jmax]:.0f}° at {f[jmax]:g} Hz; low-end mean {sd[low].mean():.0f}°, "
-              f"high-end mean {sd[high].mean():.0f}°"),
+              f"{ph[high].min():.0f}° min at {f[high].min():g}–{f[high].max():g} Hz",
+              quote=modes, where=where,
+              criterion=f"{quad}, at every frequency of the lowest and of the highest fifth of 1.5–4 Hz"),
+        paper(f"fairly sharp transition: from in phase to anti-phase within {SHARP_HZ:g} Hz", sharp,
+              f"last in-phase {f_lo:g} Hz, first anti-phase {f_hi:g} Hz",
+              quote=modes, where=where,
+              criterion=f"{quad}; every frequency below the transition in phase, every one above anti-phase, "
+                        f"the transition at most {SHARP_HZ:g} Hz wide (a fifth of the 2.5-Hz range)"),
+        paper("larger phase fluctuations in the transition", fluct,
+              f"max circular s.d. {sd[jmax]:.0f}° ± {sd_se[jmax]:.0f}° at {f[jmax]:g} Hz (transition "
+              f"{f_lo:g}–{f_hi:g} Hz); low-end mean {sd[low].mean():.0f}°, high-end mean {sd[high].mean():.0f}° "
+              f"({z_end[0]:.0f} and {z_end[1]:.0f} s.e. below)",
+              quote="In the transition region, the phase fluctuations increased.", where=where,
+              criterion=f"the largest circular s.d. over frequencies lies in the transition band (last in-phase to "
+                        f"first anti-phase frequency) and exceeds the mean s.d. of each end fifth by more than {Z:g} "
+                        f"standard errors (bootstrap over trials, {BOOTSTRAP} resamples)"),
     ]
     return metrics, claims
-

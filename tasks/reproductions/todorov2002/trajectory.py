@@ -15,6 +15,8 @@ Positional variance along the path (Methods): :func:`mjofc.tasks.analysis.trajec
 targets": at the arc-length midpoints between consecutive intermediate targets (the paper's
 "midpoints between those targets"). Conditions that are compared run on common random
 numbers: the same seed and the same state, sensor and control sizes give the same noise draws.
+A difference of along-path variances is claimed when it exceeds 3 standard errors over trials
+(:func:`variance_contrast`, :mod:`.criteria`).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from ....controllers.linear_sim import simulate
 from ....controllers.lqg import make_problem, solve_finite_horizon
 from ....models.linear import tj_point_masses
 from ...analysis.trajectory import path_variance
+from .criteria import se_of_mean
 from .params import DELAY_STEPS, DT, EFFORT_R, MUSCLE_TAU, SIGMA_S, SIGMA_U
 
 
@@ -96,6 +99,38 @@ def target_variances(pv, via_cm):
     at_idx = [pv.at(p) for p in via_cm]
     mid_idx = [pv.at_fraction((pv.s[a] + pv.s[b]) / 2) for a, b in zip(at_idx[:-1], at_idx[1:])]
     return pv.var[at_idx], pv.var[mid_idx], at_idx, mid_idx
+
+
+def mean_weights(pv, idx) -> np.ndarray:
+    """Weights (n_points,) that average the along-path variance over the points ``idx``."""
+    w = np.zeros(len(pv.var))
+    np.add.at(w, np.asarray(idx, int), 1.0 / len(idx))
+    return w
+
+
+def modulation_weights(pv, middle: float = 0.6) -> np.ndarray:
+    """Gradient (n_points,) of :func:`~mjofc.tasks.analysis.trajectory.modulation_index` with
+    respect to the variance, the points of the maximum and minimum held fixed (delta method)."""
+    lo = (1 - middle) / 2
+    sel = np.flatnonzero((pv.s >= lo) & (pv.s <= 1 - lo))
+    v = pv.var[sel]
+    m, mi = v.mean(), (v.max() - v.min()) / v.mean()
+    w = np.zeros(len(pv.var))
+    w[sel] = -mi / (m * len(sel))
+    w[sel[np.argmax(v)]] += 1.0 / m
+    w[sel[np.argmin(v)]] -= 1.0 / m
+    return w
+
+
+def variance_contrast(terms) -> tuple[float, float]:
+    """Σ_j w_j · var_j over ``terms`` [(PathVariance, weights (n_points,)), ...] on the same
+    trials, and its standard error over trials (:mod:`.criteria`): trial k contributes
+    n/(n−1)·Σ_j w_j · dev2_j[k], paired across the terms (conditions on common random numbers
+    share trial k's noise draws)."""
+    n = terms[0][0].dev2.shape[0]
+    value = sum(float(w @ pv.var) for pv, w in terms)
+    c = sum(pv.dev2 @ w for pv, w in terms) * n / (n - 1)
+    return value, se_of_mean(c)
 
 
 def run_condition(problem, plant, trials, rng, via_m):

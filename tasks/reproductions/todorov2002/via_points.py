@@ -27,9 +27,11 @@ import numpy as np
 from ....controllers.linear_sim import moments
 from ...analysis.trajectory import modulation_index, nearest_index
 from ...outputs.executor import run_map
-from .. import Claim, reproduction
+from .. import paper, reproduction
+from .criteria import Z, exceeds
 from .figures import plot_sim3, plot_sim4
-from .trajectory import ms_of, run_condition, solve, step_of, via_point_task
+from .trajectory import (mean_weights, modulation_weights, ms_of, run_condition, solve, step_of,
+                         variance_contrast, via_point_task)
 
 # --- parameters (Suppl. §3; layouts chosen, see the module docstring) ----------------------
 SIM3_START = (0.0, 0.0)                                      # m
@@ -168,22 +170,51 @@ def sim3_model(trials, rngs, *, processes=None):
         "modulation_index_B": modulation_index(B["pv"]),
         "passage_times_B_ms": [float(v) for v in ms_of(steps_B)],
     }
+    # standard errors over trials of the claimed differences (A and B paired trial by trial)
+    at_A, mid_A = mean_weights(A["pv"], A["at_idx"]), mean_weights(A["pv"], A["mid_idx"])
+    at_B, mid_B = mean_weights(B["pv"], B["at_idx"]), mean_weights(B["pv"], B["mid_idx"])
+    metrics["var_between_minus_at_A_se"] = variance_contrast([(A["pv"], mid_A), (A["pv"], -at_A)])[1]
+    metrics["modulation_index_A_minus_B_se"] = variance_contrast(
+        [(A["pv"], modulation_weights(A["pv"])), (B["pv"], -modulation_weights(B["pv"]))])[1]
+    metrics["var_at_targets_B_minus_A_se"] = variance_contrast([(B["pv"], at_B), (A["pv"], -at_A)])[1]
+    metrics["var_between_targets_A_minus_B_se"] = variance_contrast([(A["pv"], mid_A), (B["pv"], -mid_B)])[1]
     return metrics, A, B, extra
 
 
-def sim3_claims(m) -> list[Claim]:
+def _z(effect, se):
+    return f"{effect / se:.0f} s.e." if se > 0 else "s.e. 0"
+
+
+def sim3_claims(m) -> list:
     vA, bA, vB, bB = (m[k] for k in ("var_at_targets_A", "var_between_targets_A",
                                       "var_at_targets_B", "var_between_targets_B"))
     mA, mB = m["modulation_index_A"], m["modulation_index_B"]
+    crit = (f"the difference exceeds 0 by more than {Z:g} standard errors over trials (delta method on the "
+            f"along-path variances, A and B paired trial by trial)")
+    where = "Fig. 3a; main text; Suppl. Notes §3 (Sim 3)"
+    ab = "Compared to A, the predicted variability increases at the original targets and decreases between them."
     return [
-        Claim("A: variance at the intermediate targets is smaller than between them",
-              vA < bA, f"{vA:.3f} < {bA:.3f} cm² (data 0.14 vs 0.26)"),
-        Claim("B is flatter than A (smaller modulation index, Suppl. §5)", mB < mA,
-              f"{mB:.2f} < {mA:.2f} (experiment 2 data: 1.43 vs 2.10)"),
-        Claim("compared with A, B's variance is larger at A's targets", vB > vA,
-              f"B {vB:.3f} vs A {vA:.3f} cm² (data 0.18 vs 0.14)"),
-        Claim("compared with A, B's variance is smaller between A's targets", bB < bA,
-              f"B {bB:.3f} vs A {bA:.3f} cm² (data 0.18 vs 0.26)"),
+        paper("A: variance at the intermediate targets is smaller than between them",
+              exceeds(bA - vA, m["var_between_minus_at_A_se"]),
+              f"{vA:.3f} < {bA:.3f} cm², {_z(bA - vA, m['var_between_minus_at_A_se'])} (data 0.14 vs 0.26)",
+              quote="In A, the optimal feedback controller (with target passage times that were also optimized; "
+                    "Sim 3) minimizes errors in passing through the targets by allowing path variability "
+                    "between the targets (Fig. 3a).", where=where, criterion=crit),
+        paper("B is flatter than A (smaller modulation index, Suppl. §5)",
+              exceeds(mA - mB, m["modulation_index_A_minus_B_se"]),
+              f"{mB:.2f} < {mA:.2f}, {_z(mA - mB, m['modulation_index_A_minus_B_se'])} "
+              f"(experiment 2 data: 1.43 vs 2.10)",
+              quote="In B, the increased number of targets suppresses trajectory redundancy, and so the predicted "
+                    "path variability becomes more nearly constant throughout the movement.", where=where,
+              criterion=crit + "; the modulation index's maximum and minimum points held fixed"),
+        paper("compared with A, B's variance is larger at A's targets",
+              exceeds(vB - vA, m["var_at_targets_B_minus_A_se"]),
+              f"B {vB:.3f} vs A {vA:.3f} cm², {_z(vB - vA, m['var_at_targets_B_minus_A_se'])} (data 0.18 vs 0.14)",
+              quote=ab, where=where, criterion=crit),
+        paper("compared with A, B's variance is smaller between A's targets",
+              exceeds(bA - bB, m["var_between_targets_A_minus_B_se"]),
+              f"B {bB:.3f} vs A {bA:.3f} cm², {_z(bA - bB, m['var_between_targets_A_minus_B_se'])} "
+              f"(data 0.18 vs 0.26)", quote=ab, where=where, criterion=crit),
     ]
 
 
@@ -248,16 +279,38 @@ def sim4_model(trials, rngs):
         "passage_times_ms": list(SIM4_PASSAGE_MS),
         "modulation_index_by_condition": {c: modulation_index(conds[c]["pv"]) for c in conds},
     }
+    # standard errors over trials (the three conditions paired trial by trial), averaged over
+    # the two conditions as the variances are
+    def at(c, j):
+        return conds[c]["pv"], mean_weights(conds[c]["pv"], [conds[c]["at_idx"][j]]) / len(SIM4_CONDITIONS)
+
+    large_small, large_equal = [], []
+    for c, j in SIM4_CONDITIONS.items():
+        pv, w = at(c, 1 - j)
+        large_small += [(pv, w), (conds[c]["pv"], -at(c, j)[1])]
+        pv_e, w_e = at("equal", 1 - j)
+        large_equal += [(pv, w), (pv_e, -w_e)]
+    metrics["var_large_minus_small_se"] = variance_contrast(large_small)[1]
+    metrics["var_large_minus_equal_se"] = variance_contrast(large_equal)[1]
     return metrics, conds
 
 
-def sim4_claims(m) -> list[Claim]:
+def sim4_claims(m) -> list:
     s, l, e = m["var_small_target"], m["var_large_target"], m["var_large_targets_when_equal"]
+    crit = (f"the difference exceeds 0 by more than {Z:g} standard errors over trials (delta method on the "
+            f"along-path variances, conditions paired trial by trial)")
+    where = "Fig. 3b; main text; Suppl. Notes §3 (Sim 4)"
     return [
-        Claim("less variance at the small target than at the large one", s < l,
-              f"{s:.3f} < {l:.3f} cm² (data 0.34 vs 0.42)"),
-        Claim("the accuracy is bought with more variance at the remaining (large) target "
-              "than when both are large", l > e, f"{l:.3f} > {e:.3f} cm²"),
+        paper("less variance at the small target than at the large one",
+              exceeds(l - s, m["var_large_minus_small_se"]),
+              f"{s:.3f} < {l:.3f} cm², {_z(l - s, m['var_large_minus_small_se'])} (data 0.34 vs 0.42)",
+              quote="Passing through a smaller target requires increased accuracy, which the optimal controller "
+                    "(Sim 4) achieves", where=where, criterion=crit),
+        paper("the accuracy is bought with more variance at the remaining (large) target "
+              "than when both are large", exceeds(l - e, m["var_large_minus_equal_se"]),
+              f"{l:.3f} > {e:.3f} cm², {_z(l - e, m['var_large_minus_equal_se'])}",
+              quote="by increasing variability elsewhere—in particular at the remaining targets (Fig. 3b).",
+              where=where, criterion=crit),
     ]
 
 
