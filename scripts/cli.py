@@ -10,7 +10,8 @@
 
 ``reproduce`` writes ``DIR/NAME/`` (figures and metrics.json) per reproduction and
 ``DIR/report.md`` / ``DIR/report.html`` over all of them. Exit status (:data:`EXIT_STATUS`):
-0 done (every claim held); 1 some claim failed (everything is still written); 2 bad input (a
+0 done (every paper claim and check held, every departure measured within its recorded range);
+1 a paper claim or check failed or a departure left its recorded range (everything is still written); 2 bad input (a
 usage error, a bad option value, a destination that is refused, a file that cannot be read),
 found before anything runs; 3 a runtime failure (a diverged or invalid run, no convergence, a
 video that could not be rendered, not enough memory, a full disk); 4 an internal error (a bug of
@@ -46,15 +47,61 @@ class UsageError(BadInput):
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (``mjofc: error: ...``) and exit status 2."""
 
+    def parse_known_args(self, args=None, namespace=None):
+        self._argv = list(sys.argv[1:] if args is None else args)  # for the hints of error()
+        return super().parse_known_args(args, namespace)
+
     def error(self, message):  # noqa: D401 - argparse API
         hint = f" (see '{self.prog} --help')"
         if message.startswith("unrecognized arguments:"):
-            options = [w for w in message.split(":", 1)[1].split() if "=" in w and not w.startswith("-")]
-            if options:  # `mjofc run TASK field_gain=13`: a task option without --opt
+            words = message.split(":", 1)[1].split()
+            options = [w for w in words if "=" in w and not w.startswith("-")]
+            flag = _flag_hint(words, self._command_parser())
+            if flag:
+                hint = flag
+            elif options:  # `mjofc run TASK field_gain=13`: a task option without --opt
                 hint = (f" (task options go after --opt, e.g. --opt {options[0]}; see 'mjofc run --help' and "
                         "'mjofc list')")
         sys.stderr.write(f"{PROG}: error: {message}{hint}\n")
         sys.exit(2)
+
+    def _command_parser(self) -> argparse.ArgumentParser | None:
+        """The parser of the subcommand on the command line (``run`` of ``mjofc run ...``)."""
+        commands = next((a.choices for a in self._actions if isinstance(a, argparse._SubParsersAction)), {})
+        return next((commands[w] for w in getattr(self, "_argv", []) if w in commands), None)
+
+
+def _did_you_mean(word: str, known) -> str:
+    """``"did you mean 'x'? "`` for the closest of ``known`` to ``word`` (difflib), else ``""``."""
+    import difflib
+
+    close = difflib.get_close_matches(word, [str(k) for k in known], n=1, cutoff=0.6)
+    return f"did you mean {close[0]!r}? " if close else ""
+
+
+def _flag_hint(words: list[str], command: argparse.ArgumentParser | None) -> str | None:
+    """The hint for an unknown ``--name [value]`` among the unrecognized ``words``: the command's
+    own flag it resembles (``--trails`` -> ``--trials``), else for a command with ``--opt`` the
+    task option written as a flag (``--field_gain 13`` -> ``--opt field_gain=13``)."""
+    import difflib
+
+    if command is None:
+        return None
+    flags = [s for a in command._actions for s in a.option_strings if s.startswith("--")]
+    for i, word in enumerate(words):
+        if not word.startswith("--") or len(word) < 3:
+            continue
+        name, eq, value = word[2:].partition("=")
+        if not eq and i + 1 < len(words) and not words[i + 1].startswith("-"):
+            value = words[i + 1]
+        close = difflib.get_close_matches(f"--{name}", flags, n=1, cutoff=0.75)
+        if close:
+            return f" (did you mean {close[0]}? see '{command.prog} --help')"
+        option = name.replace("-", "_")
+        if "--opt" in flags and option.isidentifier():
+            return (f" (task options go after --opt, e.g. --opt {option}={value or 'VALUE'}; see "
+                    f"'{command.prog} --help' and 'mjofc list')")
+    return None
 
 
 def _int_at_least(lowest: int, what: str):
@@ -145,7 +192,7 @@ def _select(requested: list[str], plant: str | None):
     unknown = [n for n in requested if n not in known]
     if unknown:
         what = "reproduction" if len(unknown) == 1 else "reproductions"
-        raise UsageError(f"unknown {what} {', '.join(repr(n) for n in unknown)}; "
+        raise UsageError(f"unknown {what} {', '.join(repr(n) for n in unknown)}; {_did_you_mean(unknown[0], known)}"
                          f"known: {', '.join(known)} (or 'all')")
     chosen = list(dict.fromkeys(requested))  # keep order, drop repeats
     for n in chosen:
@@ -156,19 +203,32 @@ def _select(requested: list[str], plant: str | None):
     return chosen, []
 
 
+def _claim_mark(c, judged: bool) -> str:
+    """The bracketed mark of one claim line: paper claims and checks held/FAILED, departures as
+    recorded or REGRESSED (their measured value left the recorded range)."""
+    if not judged:
+        return "[not judged]"
+    if c.kind == "departure":
+        return "[departs] " if c.as_recorded else "[REGRESSED]"
+    return "[held]    " if c.held else "[FAILED]  "
+
+
 def _print_result(result) -> None:
-    held = sum(c.held for c in result.claims)
-    if getattr(result, "judged", True):
-        print(f"{result.name}: {result.seconds:.1f} s, {held}/{len(result.claims)} claims held "
-              f"-> {result.out}")
+    from mjofc.tasks import reproductions
+
+    judged = getattr(result, "judged", True)
+    if judged:
+        print(f"{result.name}: {result.seconds:.1f} s, {reproductions.summary_line(result.claims)} -> {result.out}")
     else:
-        from mjofc.tasks import reproductions
         print(f"{result.name}: {result.seconds:.1f} s, claims not judged (fewer trials than its minimum of "
               f"{reproductions.get(result.name).minimum_trials}) -> {result.out}")
     for c in result.claims:
-        mark = ("[held]  " if c.held else "[FAILED]") if getattr(result, "judged", True) else "[not judged]"
         detail = f" ({c.detail})" if c.detail else ""
-        print(f"  {mark} {c.text}{detail}")
+        extra = ""
+        if c.kind == "departure":
+            lo, hi = c.expected
+            extra = f"; measured {c.measured:.4g}, recorded range [{lo:.4g}, {hi:.4g}]; why: {c.reason}"
+        print(f"  {_claim_mark(c, judged)} {c.kind}: {c.text}{detail}{extra}")
     sys.stdout.flush()
 
 
@@ -176,8 +236,10 @@ def _cmd_reproduce(args) -> int:
     from mjofc.tasks import reproductions
 
     from mjofc.scripts.report import check_report, write_report
+    from mjofc.tasks.outputs.progress import set_quiet, stage
     from mjofc.tasks.outputs.results import check_output_folder
 
+    set_quiet(args.quiet)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {str(out)!r} exists and is not a folder")
@@ -195,9 +257,10 @@ def _cmd_reproduce(args) -> int:
         os.environ["MJOFC_SCHEDULER"] = args.scheduler
     results = []
     try:
-        for name in chosen:
-            result = reproductions.run(name, out / name, trials=args.trials, seed=args.seed,
-                                       plant=args.plant or _default_plant(name), quick=args.quick)
+        for i, name in enumerate(chosen, 1):  # on a terminal: the reproduction running, its sweeps' bars
+            with stage(f"reproducing {name} ({i} of {len(chosen)})"):
+                result = reproductions.run(name, out / name, trials=args.trials, seed=args.seed,
+                                           plant=args.plant or _default_plant(name), quick=args.quick)
             results.append(result)
             _print_result(result)
     finally:
@@ -206,11 +269,13 @@ def _cmd_reproduce(args) -> int:
             md, page = write_report(out, results, not_run=not_run)
             print(f"report: {md} and {page}")
     judged = [r for r in results if r.judged]
-    n_claims = sum(len(r.claims) for r in judged)
-    n_held = sum(c.held for r in judged for c in r.claims)
+    claims = [c for r in judged for c in r.claims]
     ok = all(r.all_held for r in judged)
-    print(f"{'all' if ok else 'NOT all'} claims held: {n_held}/{n_claims} "
-          f"in {len(judged)} reproduction(s)")
+    print(f"{'ok' if ok else 'NOT ok'}: {reproductions.summary_line(claims)} in {len(judged)} reproduction(s)")
+    for r in judged:
+        for c in r.claims:
+            if c.kind == "departure":
+                print(f"  departure {r.name}: {c.text} — {c.reason}")
     if len(judged) < len(results):
         print(f"not judged (fewer trials than their minimum): {', '.join(r.name for r in results if not r.judged)}")
     return 0 if ok else 1
@@ -254,15 +319,25 @@ def _add_run_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--trials", metavar="N", type=_int_at_least(1, "an integer >= 1"), default=100,
                    help="number of trials, run as one batch (default 100)")
     p.add_argument("--seed", metavar="S", type=_seed, default=0, help="random seed (default 0)")
-    p.add_argument("--out", metavar="DIR", type=Path, default=None, help="output folder (default out/TASK)")
+    p.add_argument("--out", metavar="DIR", type=Path, default=None,
+                   help="output folder (default out/TASK; created with its missing parent folders)")
     p.add_argument("--video", metavar="FILE", type=Path, default=None,
-                   help="render trial 0 (and ghosts of others) to FILE (.mp4 or .gif), headless")
+                   help="render trial 0 (and ghosts of others) to FILE (.mp4 or .gif), headless, with a caption "
+                   "and a legend in the frames; FILE's missing folders are created")
     p.add_argument("--ghosts", metavar="K", type=_int_at_least(0, "an integer >= 0"), default=3,
                    help="other trials drawn faintly in the video (default 3)")
     p.add_argument("--slowdown", metavar="X", type=positive_number, default=4.0,
                    help="slow motion of the video: seconds of video per simulated second (default 4)")
     p.add_argument("--rerun", metavar="FILE", type=Path, default=None,
-                   help="write a rerun recording (.rrd) of the trials to FILE; open it with 'rerun FILE'")
+                   help="write a rerun recording (.rrd) of the trials, with its viewer layout, to FILE (missing "
+                   "folders are created); open it with 'rerun FILE', or on a machine without a display copy FILE "
+                   "to one with rerun or run 'rerun --serve-web FILE' and open the printed address in a browser")
+    p.add_argument("--rerun-trials", metavar="K", type=_int_at_least(1, "an integer >= 1"), default=None,
+                   help="trials logged one by one in the recording (default: every trial, up to "
+                   "2 million logged values; the mean and SD always use every trial)")
+    p.add_argument("--quiet", action="store_true",
+                   help="show no progress (stages, frames, recorded trials); progress is shown only when "
+                   "stderr is a terminal")
     p.set_defaults(func=_cmd_run)
     return p
 
@@ -275,23 +350,28 @@ def _cmd_run(args) -> int:
             check_rendering()
         except RenderingError as exc:
             raise UsageError(str(exc)) from None
+    from mjofc.tasks.outputs.progress import set_quiet
     from mjofc.tasks.runs.task_run import check_outputs, run_task
-    from mjofc.tasks.envs.registry import get
 
-    get(args.task)  # unknown task: one clear line before anything runs
+    set_quiet(args.quiet)
+    _check_task(args.task, dict(args.opt))  # an unknown task or option: one clear line before anything runs
+    if args.rerun_trials is not None and args.rerun is None:
+        raise UsageError("--rerun-trials chooses the trials of a rerun recording: give --rerun FILE too")
     out = args.out or Path("out") / args.task
     try:  # the destinations, before anything is simulated
         check_outputs(out, video=args.video, rerun=args.rerun, prefix="--")
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     metrics = run_task(args.task, out, trials=args.trials, seed=args.seed, video=args.video, rerun=args.rerun,
-                       ghosts=args.ghosts, options=dict(args.opt), slowdown=args.slowdown)
+                       ghosts=args.ghosts, options=dict(args.opt), slowdown=args.slowdown,
+                       rerun_trials=args.rerun_trials)
     print(f"{args.task}: {args.trials} trials -> {out}")
     for key, value in metrics.items():
         if isinstance(value, float):
             print(f"  {key}: {value:.6g}")
     for kind, path in metrics["files"].items():
-        print(f"  {kind}: {path}")
+        logged = f" ({metrics['rerun']['summary']})" if kind == "rerun" and "rerun" in metrics else ""
+        print(f"  {kind}: {path}{logged}")
     status = 0
     if not metrics.get("valid", True):
         print(f"{PROG}: error: the run is not valid (written with \"valid\": false to {out / 'metrics.json'}): "
@@ -302,6 +382,26 @@ def _cmd_run(args) -> int:
               "the other results are written", file=sys.stderr)
         status = 3
     return status
+
+
+def _check_task(name: str, options: dict) -> None:
+    """A UsageError, with the closest known name (difflib), for an unknown task or task option
+    (``seed`` is left to run_task, which says how the trials are seeded)."""
+    import inspect
+
+    from mjofc.tasks.envs import registry
+
+    known = registry.names()
+    if name not in known:
+        raise UsageError(f"unknown task {name!r}; {_did_you_mean(name, known)}known: {', '.join(known)}")
+    entry = registry.get(name)
+    if any(p.kind is p.VAR_KEYWORD for p in inspect.signature(entry.factory).parameters.values()):
+        return
+    accepted = [k for k in entry.options if k != "seed"]
+    unknown = [k for k in options if k not in accepted and k != "seed"]
+    if unknown:
+        raise UsageError(f"task {name!r} got an unknown option ({', '.join(map(repr, unknown))}); "
+                         f"{_did_you_mean(unknown[0], accepted)}its options: {', '.join(accepted)}")
 
 
 # --- sweep ----------------------------------------------------------------------------------
@@ -353,6 +453,7 @@ def _cmd_sweep(args) -> int:
     grid = dict(args.grid)
     if len(grid) < len(args.grid):
         raise UsageError("an option is given twice with --grid; give each swept option once")
+    _check_task(args.task, {**dict(args.opt), **grid})  # an unknown task or option, with "did you mean"
     try:  # the destination, before anything runs
         check_output_folder(out, OUTPUTS, label="--out")
     except ValueError as exc:
@@ -384,7 +485,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "reproduce", help="run one, several or all reproductions",
         usage=f"{PROG} reproduce [-h] [--out DIR] [--trials N] [--seed S] "
-        f"[--plant {{{','.join(PLANTS)}}}] [--quick] NAME [NAME ...] | all",
+        f"[--plant {{{','.join(PLANTS)}}}] [--quick] [--quiet] NAME [NAME ...] | all",
         description="Run reproductions. Each writes DIR/NAME/ (its figures and metrics.json); "
         "then DIR/report.md and DIR/report.html summarise all of them.",
         epilog=EXIT_HELP)
@@ -407,6 +508,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="run the reproductions' sweeps on this Dask cluster (e.g. tcp://HOST:8786; default: "
                    "the environment variable MJOFC_SCHEDULER, else local processes)")
+    p.add_argument("--quiet", action="store_true",
+                   help="show no progress (the reproduction running, its sweeps' bars); progress is shown "
+                   "only when stderr is a terminal")
     p.set_defaults(func=_cmd_reproduce)
 
     _add_run_parser(sub)

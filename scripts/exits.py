@@ -3,8 +3,10 @@
 ========  ===========================================================================
 status    meaning
 ========  ===========================================================================
-0         done (a reproduction: every judged claim held)
-1         some claim of a reproduction failed (everything is still written)
+0         done (a reproduction: every judged paper claim and check held, every departure
+          measured within its recorded range)
+1         a paper claim or check of a reproduction failed, or a departure left its
+          recorded range (everything is still written)
 2         bad input, found before anything runs: a usage error, an option value, a
           destination that is refused, a data file that cannot be read, an environment
           variable (:class:`~mjofc.controllers.errors.BadInput`, or a ValueError /

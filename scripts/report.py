@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from mjofc.tasks.outputs.results import check_collection_folder, check_owned_files, write_owned
+from mjofc.tasks.reproductions import summary_line, tally
 
 __all__ = ["write_report", "check_report", "metric_rows", "format_value", "REPORT_FILES"]
 
@@ -98,17 +99,65 @@ def _md_cell(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
+_SECTIONS = (("paper", "Paper claims"), ("departure", "Departures from the paper"),
+             ("check", "Checks (hold by construction; not counted as reproduced)"))
+
+
+def _mark(c, judged: bool) -> str:
+    if not judged:
+        return "not judged"
+    if c.kind == "departure":
+        return "as recorded" if c.as_recorded else "REGRESSED"
+    return "held" if c.held else "FAILED"
+
+
+def _annotations(c) -> list[tuple[str, str]]:
+    """The lines under a claim: the paper's sentence and where it stands, the criterion, and a
+    departure's measured value, recorded range and reason."""
+    out = []
+    if c.quote:
+        out.append(("paper", f"\u201c{c.quote}\u201d ({c.where})" if c.where else f"\u201c{c.quote}\u201d"))
+    if c.criterion:
+        out.append(("criterion", c.criterion))
+    if c.kind == "departure":
+        lo, hi = c.expected
+        out.append(("measured", f"{c.measured:.4g} (recorded range {lo:.4g} to {hi:.4g})"))
+        out.append(("why it departs", c.reason))
+    return out
+
+
+def _counts(r) -> tuple[str, str, str]:
+    if not _judged(r):
+        return ("not judged", "not judged", "not judged")
+    t = tally(r.claims)
+    return (f"{t['paper_held']}/{t['paper']}", f"{t['departures']} ({t['departures_as_recorded']}/{t['departures']})",
+            f"{t['checks_held']}/{t['checks']}")
+
+
+def _summary(results) -> str:
+    return summary_line([c for r in results if _judged(r) for c in r.claims])
+
+
+def _departure_list(results, *, markdown: bool) -> list[str]:
+    items = [f"{r.name}: {c.text} — {c.reason}" for r in results if _judged(r) for c in r.claims
+             if c.kind == "departure"]
+    if not markdown:
+        return items
+    if not items:
+        return []
+    return ["**Departures from the papers** (the paper's claim does not come out; each is still measured "
+            "every run and must stay within its recorded range):", ""] + [f"- {i}" for i in items] + [""]
+
+
 def _markdown(out_dir: Path, results: Sequence, not_run: Sequence[str]) -> str:
-    n_claims = sum(len(r.claims) for r in results if _judged(r))
-    n_held = sum(c.held for r in results if _judged(r) for c in r.claims)
-    lines = ["# mjofc reproductions", "",
-             f"{len(results)} reproduction(s); {n_held} of {n_claims} claims held.", ""]
+    lines = ["# mjofc reproductions", "", f"{len(results)} reproduction(s); {_summary(results)}.", ""]
     if not_run:
         lines += [f"**Not run (the run stopped early):** {', '.join(not_run)}", ""]
-    lines += ["| reproduction | claims held | seconds |", "|---|---|---|"]
+    lines += _departure_list(results, markdown=True)
+    lines += ["| reproduction | paper claims held | departures (as recorded) | checks held | seconds |",
+              "|---|---|---|---|---|"]
     for r in results:
-        held = sum(c.held for c in r.claims) if _judged(r) else "not judged"
-        lines.append(f"| [{r.name}](#{r.name}) | {held}/{len(r.claims)} | {r.seconds:.1f} |")
+        lines.append(f"| [{r.name}](#{r.name}) | " + " | ".join(_counts(r)) + f" | {r.seconds:.1f} |")
     lines.append("")
     for r in results:
         info = _info(r)
@@ -117,11 +166,16 @@ def _markdown(out_dir: Path, results: Sequence, not_run: Sequence[str]) -> str:
             lines += [f"Source: {info['source']}", ""]
         params = [f"{k} {info[k]}" for k in ("trials", "seed", "plant") if info[k] is not None]
         lines += [f"Run: {', '.join(params + [f'{r.seconds:.1f} s'])}", ""]
-        lines += ["### Claims", ""]
-        for c in r.claims:
-            mark = ("held" if c.held else "FAILED") if _judged(r) else "not judged"
-            lines.append(f"- **[{mark}]** {c.text}" + (f" — {c.detail}" if c.detail else ""))
-        lines.append("")
+        for kind, heading in _SECTIONS:
+            claims = [c for c in r.claims if c.kind == kind]
+            if not claims:
+                continue
+            lines += [f"### {heading}", ""]
+            for c in claims:
+                lines.append(f"- **[{_mark(c, _judged(r))}]** {c.text}" + (f" — {c.detail}" if c.detail else ""))
+                for label, text in _annotations(c):
+                    lines.append(f"  - {label}: {text}")
+            lines.append("")
         if r.figures:
             lines += ["### Figures", ""]
             for f in r.figures:
@@ -142,19 +196,21 @@ code{font-size:90%}"""
 
 def _html(out_dir: Path, results: Sequence, not_run: Sequence[str]) -> str:
     e = html.escape
-    n_claims = sum(len(r.claims) for r in results if _judged(r))
-    n_held = sum(c.held for r in results if _judged(r) for c in r.claims)
     parts = ["<!DOCTYPE html>", "<html><head><meta charset=\"utf-8\">",
              "<title>mjofc reproductions</title>", f"<style>{_CSS}</style></head><body>",
              "<h1>mjofc reproductions</h1>",
-             f"<p>{len(results)} reproduction(s); {n_held} of {n_claims} claims held.</p>"]
+             f"<p>{len(results)} reproduction(s); {e(_summary(results))}.</p>"]
     if not_run:
         parts.append(f"<p><b>Not run (the run stopped early):</b> {e(', '.join(not_run))}</p>")
-    parts.append("<table><tr><th>reproduction</th><th>claims held</th><th>seconds</th></tr>")
+    deps = _departure_list(results, markdown=False)
+    if deps:
+        parts.append("<p><b>Departures from the papers</b> (the paper's claim does not come out; each still "
+                     "measured every run):</p><ul>" + "".join(f"<li>{e(d)}</li>" for d in deps) + "</ul>")
+    parts.append("<table><tr><th>reproduction</th><th>paper claims held</th><th>departures (as recorded)</th>"
+                 "<th>checks held</th><th>seconds</th></tr>")
     for r in results:
-        held = sum(c.held for c in r.claims) if _judged(r) else "not judged"
         parts.append(f"<tr><td><a href=\"#{e(r.name)}\">{e(r.name)}</a></td>"
-                     f"<td>{held}/{len(r.claims)}</td><td>{r.seconds:.1f}</td></tr>")
+                     + "".join(f"<td>{e(x)}</td>" for x in _counts(r)) + f"<td>{r.seconds:.1f}</td></tr>")
     parts.append("</table>")
     for r in results:
         info = _info(r)
@@ -163,12 +219,19 @@ def _html(out_dir: Path, results: Sequence, not_run: Sequence[str]) -> str:
             parts.append(f"<p>Source: {e(str(info['source']))}</p>")
         params = [f"{k} {info[k]}" for k in ("trials", "seed", "plant") if info[k] is not None]
         parts.append(f"<p>Run: {e(', '.join(params + [f'{r.seconds:.1f} s']))}</p>")
-        parts.append("<h3>Claims</h3><ul>")
-        for c in r.claims:
-            cls, mark = (("held", "held") if c.held else ("failed", "FAILED")) if _judged(r) else ("", "not judged")
-            detail = f" — {e(c.detail)}" if c.detail else ""
-            parts.append(f"<li><span class=\"{cls}\">[{mark}]</span> {e(c.text)}{detail}</li>")
-        parts.append("</ul>")
+        for kind, heading in _SECTIONS:
+            claims = [c for c in r.claims if c.kind == kind]
+            if not claims:
+                continue
+            parts.append(f"<h3>{e(heading)}</h3><ul>")
+            for c in claims:
+                mark = _mark(c, _judged(r))
+                cls = "held" if mark in ("held", "as recorded") else ("" if mark == "not judged" else "failed")
+                detail = f" — {e(c.detail)}" if c.detail else ""
+                notes = "".join(f"<li>{e(label)}: {e(text)}</li>" for label, text in _annotations(c))
+                parts.append(f"<li><span class=\"{cls}\">[{e(mark)}]</span> {e(c.text)}{detail}"
+                             + (f"<ul>{notes}</ul>" if notes else "") + "</li>")
+            parts.append("</ul>")
         if r.figures:
             parts.append("<h3>Figures</h3>")
             for f in r.figures:

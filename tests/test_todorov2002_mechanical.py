@@ -4,13 +4,43 @@
 import numpy as np
 import pytest
 
+from mjofc.tasks.reproductions.todorov2002 import criteria
 from mjofc.tasks.reproductions.todorov2002.fig1_sims12 import final_point_task, run_final_point
 
-from reproduction_run import run_checked
+from reproduction_run import check_claim_records, run_checked
 
 
 def run(name, tmp_path, trials, seed=0):
-    return run_checked(name, tmp_path / name, trials=trials, seed=seed, figures_required=False)
+    res = run_checked(name, tmp_path / name, trials=trials, seed=seed, figures_required=False)
+    check_claim_records(res.claims)
+    return res
+
+
+# --- the claims' statistical criteria --------------------------------------------------------
+def test_delta_method_standard_errors_match_the_spread_over_replicates():
+    """The s.e. of criteria.log_sd_ratio and criteria.var_difference against the s.d. of the
+    statistic over 400 independent replicates of 2,000 heavy-tailed, correlated samples (the
+    product of two Gaussians, as multiplicative noise makes): the s.e. of an s.d. over 400
+    replicates is 3.5 %, so 15 % is > 4 of them."""
+    rng = np.random.default_rng(0)
+    stats, ses = [], []
+    for _ in range(400):
+        g = rng.standard_normal((2000, 3))
+        a = 2.0 * g[:, 0] * (1 + 0.8 * g[:, 1])
+        b = 0.6 * a + g[:, 2] * (1 + 0.8 * g[:, 1])
+        (r, se_r), (d, se_d) = criteria.log_sd_ratio(a, b), criteria.var_difference(a, b)
+        stats.append((r, d))
+        ses.append((se_r, se_d))
+    spread, mean_se = np.std(stats, axis=0, ddof=1), np.mean(ses, axis=0)
+    assert mean_se == pytest.approx(spread, rel=0.15)
+
+
+def test_criteria_helpers():
+    assert criteria.rounds_to(0.493, 0.5, 1) and not criteria.rounds_to(0.56, 0.5, 1)
+    assert criteria.rounds_to(0.924, 0.9, 1) and not criteria.rounds_to(0.295, 0.22, 2)
+    assert criteria.trend(-1.0, 0.0, -1) and not criteria.trend(-1.0, 0.02, -1) and not criteria.trend(0.9, 0.001, -1)
+    assert not criteria.trend(float("nan"), float("nan"), 1)
+    assert criteria.exceeds(0.31, 0.1) and not criteria.exceeds(0.29, 0.1)
 
 
 def test_fig1_redundancy_exploitation(tmp_path):
@@ -24,7 +54,9 @@ def test_fig1_redundancy_exploitation(tmp_path):
     # aspect ratio sqrt((2a² + 0.4608) / 0.4608) = 1.944 for the optimal law, 1 for the desired
     assert m["optimal_aspect_ratio"] == pytest.approx(1.944, rel=0.05)
     assert m["desired_aspect_ratio"] == pytest.approx(1.0, abs=0.05)
-    assert res.all_held, [c for c in res.claims if not c.held]
+    # the desired-state law's symmetry holds by construction (i.i.d. coordinates): a check
+    assert [c.kind for c in res.claims] == ["paper", "check", "paper", "paper"]
+    assert res.all_held, [c for c in res.claims if not c.ok]
 
 
 @pytest.mark.parametrize("name", ["todorov2002-sim1", "todorov2002-sim2"])
@@ -59,8 +91,12 @@ def test_fig2b_sensitivity_claims(tmp_path):
     # small next to the swept effects (aspect ratio 1.8 → 3.0 over motor noise, 2.0 → 2.7 over
     # movement time), so the rank-correlation claims (|rho| > 0.8) hold with margin.
     res = run("todorov2002-fig2b", tmp_path, trials=1500)
-    failed = [(c.text, c.detail) for c in res.claims if not c.held]
-    assert not failed
+    failed = [(c.text, c.detail) for c in res.claims if not c.ok]
+    assert not failed and all(c.kind == "paper" for c in res.claims)
     m = res.metrics
+    # the criteria's numbers are written with the metrics
+    assert all(p < criteria.P_TREND for k, p in m["trend_spearman_p"].items()
+               if k in ("aspect_ratio_vs_motor_noise", "aspect_ratio_vs_effort", "mean_sd_vs_delay_ms"))
+    assert len(m["log_aspect_ratio_se_vs_effort"]) == len(m["effort_values"]) == 8
     assert len(m["aspect_ratio_vs_motor_noise"]) == len(m["motor_noise_values"]) == 7
     assert m["delay_ms_values"] == [20, 30, 40, 50, 60, 70, 80]

@@ -14,15 +14,17 @@ from mjofc.tasks.sim.closed_loop import run_closed_loop
 from mjofc.tasks.reproductions.todorov2002 import pole_indices, pole_learning, pole_synergies, pole_tracking
 from mjofc.tasks.reproductions.todorov2002.pole import level_rows, pole, target_steps
 
-from reproduction_run import run_checked
+from reproduction_run import check_claim_records, run_checked
 
 
 def run(name, tmp_path, trials, plant="linear"):
-    return run_checked(name, tmp_path / f"{name}-{plant}", trials=trials, plant=plant)
+    res = run_checked(name, tmp_path / f"{name}-{plant}", trials=trials, plant=plant)
+    check_claim_records(res.claims)
+    return res
 
 
 def report(res):
-    return "; ".join(f"{c.text}: {c.held} ({c.detail})" for c in res.claims)
+    return "; ".join(f"{c.text} [{c.kind}]: {c.held} ({c.detail})" for c in res.claims)
 
 
 @pytest.fixture(scope="module")
@@ -99,12 +101,16 @@ def test_mujoco_pole_statistics_match_the_exact_moments(pole3):
 
 @pytest.mark.parametrize("plant", ["linear", "mujoco"])
 def test_sim7_claims(tmp_path, plant):
-    """300 trials: the s.d. averaged over 100 times has a relative s.e. below 4 %, far inside
-    the margins of the claims (X2/X1–X3 s.d. ratio 0.84 vs 0.75; X2 0.95 vs end effector
-    0.77 cm; X2's sampled mean range ~0.2 cm vs the 2.6-cm bound). The ranks are exact."""
+    """300 trials: the s.d. averaged over 100 times has a relative s.e. below 4 %, inside the
+    margins of the claims (X2/X1–X3 s.d. ratio 0.87 in the band 0.75–1.25; X2 1.15 vs end
+    effector 0.6 cm, above 1.25×; X2's mean within 2 s.e. of its start against the 4-s.e.
+    criterion). The ranks are exact; the rank bound and the one-per-target drops are checks."""
     res = run("todorov2002-sim7", tmp_path, 300, plant)
     m = res.metrics
-    assert all(c.held for c in res.claims), report(res)
+    assert res.all_held, report(res)
+    assert [c.kind for c in res.claims] == ["paper", "paper", "paper", "check", "check"]
+    # X2's mean is constant in the exact moments too (to the solver's precision), X1's and X3's not
+    assert m["exact_x_mean_range_M3"][1] < 1e-6 < 0.1 < min(m["exact_x_mean_range_M3"][0], m["exact_x_mean_range_M3"][2])
     assert max(m["rank_over_time_M10"]) == 4 and m["control_dims_M10"] == 19 and m["state_dims_M10"] == 40
     # the gap between non-zero and zero singular values spans > 8 decades around the tolerance
     assert m["singular_value_gap_M10"][0] > 1e-5 and m["singular_value_gap_M10"][1] < 1e-13
@@ -145,7 +151,13 @@ def test_sim8_claims(tmp_path):
     sweep is M = 1, 2, 3, 4, 6, 8."""
     res = run("todorov2002-sim8", tmp_path, 400)
     m = res.metrics
-    assert all(c.held for c in res.claims), report(res)
+    assert res.all_held, report(res)
+    # the paper's 0.22 at M = 20 does not come out (0.29 with literal tracking, 0.97 with matched
+    # means): a departure, computed on its own in quick mode and inside its recorded range
+    dep = [c for c in res.claims if c.kind == "departure"]
+    assert [c.text for c in dep] == ["cost ratio 0.22 at M = 20"]
+    assert dep[0].measured == m["cost_ratio_M20"] and dep[0].expected == pole_indices.RATIO_M20_RECORDED
+    assert dep[0].as_recorded
     exact, mc = np.array(m["variability_by_index"]), np.array(m["variability_by_index_mc"])
     assert np.allclose(mc, exact, rtol=0.10)
     assert max(m["mean_deviation_own_level_matched"].values()) < 1e-6
@@ -154,6 +166,12 @@ def test_sim8_claims(tmp_path):
     # with matched means the tracking controller is almost as good (exact costs: 0.968–0.972 over
     # M = 1…20): most of the literal ratio's fall is the tracker's mean mismatch
     assert all(0.95 < r < 1 for r in m["cost_ratio_vs_M_matched"])
+
+
+def test_literal_cost_ratio_is_the_sweeps():
+    """The M = 20 point that quick mode computes on its own is the sweep's literal ratio."""
+    s = pole_indices._sweep_point(2)
+    assert pole_indices.literal_cost_ratio(2) == pytest.approx(s["cost_optimal"] / s["cost_tracking"], rel=1e-12)
 
 
 # --- Sim 9 pieces ---------------------------------------------------------------------------
@@ -194,7 +212,9 @@ def test_sim9_claims(tmp_path):
     a few degrees, and the thresholds (30°, 150°, 45°/135°, 1.5×) have wide margins."""
     res = run("todorov2002-sim9", tmp_path, 60)
     m = res.metrics
-    assert all(c.held for c in res.claims), report(res)
+    assert res.all_held, report(res)
+    assert all(c.kind == "paper" for c in res.claims)
+    assert len(m["phase_sd_se_deg"]) == len(m["freqs_hz"]) and min(m["phase_sd_se_deg"]) > 0
     assert m["freqs_hz"] == list(pole_tracking.FREQS_QUICK)
     assert 2.75 <= m["transition_hz"][0] < m["transition_hz"][1] <= 3.5
     # The mechanism (exact mean path, no sampling noise): X1's mean oscillation shrinks to its
@@ -241,12 +261,14 @@ def test_posture_evaluator_matches_exact_moments():
 
 def test_sim10_claims(tmp_path):
     """Quick: 2 runs × 2,000 Nelder–Mead evaluations of 100 trials each (the paper's count;
-    common random numbers, so each run's objective is deterministic). reshuffled/observed must
-    grow 1.5× (RATIO_GROWTH, justified for 100 trials): here 1.47 → 2.45; the full size gives
-    1.51 → 3.40 with 22 % of the cost excess left."""
+    common random numbers, so each run's objective is deterministic). The redundancy claim is
+    judged on fresh noise draws (1,000 trials) with a bootstrap s.e.; "learning lowers the
+    cost" is a check (the reported cost is a running minimum)."""
     res = run("todorov2002-sim10", tmp_path, 100)
     m = res.metrics
-    assert all(c.held for c in res.claims), report(res)
+    assert res.all_held, report(res)
+    assert [c.kind for c in res.claims] == ["check", "paper"]
+    assert m["ratio_growth_fresh"] > 1 and m["log_ratio_growth_fresh_se"] > 0
     assert m["evaluations"] == pole_learning.EVALUATIONS_QUICK and m["runs"] == pole_learning.RUNS_QUICK
     assert m["cost_optimal"] < m["cost_final"] < m["cost_initial"]
     assert len(m["cost_curve"]) == len(m["curve_evaluations"]) == len(m["observed_ee_var_curve"])

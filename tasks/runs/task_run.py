@@ -27,6 +27,7 @@ from ...controllers.linear_sim import moments
 from ..analysis.reach_metrics import mean_se, reach_metrics
 from ...controllers.errors import BadInput, run_phase
 from ..sim.closed_loop import ClosedLoopResult, invalid_reason, run_closed_loop
+from ..outputs.progress import stage as progress_stage
 from ..outputs.results import (StagedFolder, check_creatable, check_output_folder, save_figure, save_trials,
                                to_jsonable, write_json)
 
@@ -202,7 +203,7 @@ class TaskRun(Mapping):
 
 
 def run_task(name: str, out=None, *, trials: int = 100, seed: int = 0, video=None, rerun=None, ghosts: int = 3,
-             options: dict | None = None, slowdown: float = 4.0) -> TaskRun:
+             options: dict | None = None, slowdown: float = 4.0, rerun_trials: int | None = None) -> TaskRun:
     """Run task ``name`` (registry options ``options``) for ``trials`` trials; write the outputs
     to the folder ``out`` unless it is None.
 
@@ -213,7 +214,10 @@ def run_task(name: str, out=None, *, trials: int = 100, seed: int = 0, video=Non
     says whether the trials stayed where the linear model means anything (else
     ``metrics["invalid_reason"]`` says why, see :func:`~mjofc.tasks.sim.closed_loop.invalid_reason`);
     a video that could not be rendered leaves the other results written and its error under
-    ``metrics["video_error"]``.
+    ``metrics["video_error"]``. ``rerun_trials``: the trials logged one by one in the recording
+    (default: every trial up to :data:`mjofc.tasks.outputs.rerun_log.MAX_SCALARS` values); what
+    was logged is ``metrics["rerun"]``. Each stage shows its progress on a terminal
+    (:mod:`mjofc.tasks.outputs.progress`).
     """
     from ..envs.registry import load
 
@@ -226,7 +230,11 @@ def run_task(name: str, out=None, *, trials: int = 100, seed: int = 0, video=Non
     if "seed" in options:  # the environment's own episodes' seed: the batch here draws from ``seed``
         raise ValueError("the trials' random seed is given by --seed S (run_task(seed=...)), not the task "
                          "option 'seed' (that seeds the environment's own episodes only); drop --opt seed")
-    env = load(name, **options)
+    if rerun_trials is not None and (isinstance(rerun_trials, bool) or not isinstance(rerun_trials, (int, np.integer))
+                                     or rerun_trials < 1):
+        raise ValueError(f"rerun_trials must be an integer >= 1 (the trials logged one by one); got {rerun_trials!r}")
+    with progress_stage(f"{name}: building the task and solving its policy"):
+        env = load(name, **options)
     task = env.task
     if video is not None:  # what can be checked of the video before anything is simulated
         frame = float(task.reach.model.opt.timestep) * float(slowdown)
@@ -234,9 +242,10 @@ def run_task(name: str, out=None, *, trials: int = 100, seed: int = 0, video=Non
             raise BadInput(f"slowdown {slowdown:g} would show each {task.reach.model.opt.timestep:g}-s simulation step for "
                            f"{frame:.3g} s of video (at most {MAX_FRAME_SECONDS:g} s); give a smaller --slowdown")
     with run_phase():  # the input is checked: what fails from here on is not bad input
-        res = run_closed_loop(task.lqg, task.reach.model, task.policy, trials, np.random.default_rng(seed),
-                              perturbations=task.perturbations, gates=task.gates, jumps=task.jumps,
-                              meta={"task": name, "options": option_values(options), "seed": seed})
+        with progress_stage(f"{name}: simulating {trials} trials on MuJoCo"):
+            res = run_closed_loop(task.lqg, task.reach.model, task.policy, trials, np.random.default_rng(seed),
+                                  perturbations=task.perturbations, gates=task.gates, jumps=task.jumps,
+                                  meta={"task": name, "options": option_values(options), "seed": seed})
         metrics = {"task": name, "options": option_values(options), "seed": seed, **summarize(env, res)}
         reason = invalid_reason(res, metrics["expected_cost_linear_model"])
         metrics["valid"], metrics["invalid_reason"] = reason is None, reason
@@ -244,18 +253,19 @@ def run_task(name: str, out=None, *, trials: int = 100, seed: int = 0, video=Non
             return TaskRun(name, res, metrics, env)
         out = Path(out)
         with StagedFolder(out, RUN_OUTPUTS) as stage:
-            _write_outputs(stage, env, res, name, trials, seed, video, rerun, ghosts, metrics, slowdown)
+            _write_outputs(stage, env, res, name, trials, seed, video, rerun, ghosts, metrics, slowdown, rerun_trials)
     return TaskRun(name, res, metrics, env, out)
 
 
 def _write_outputs(stage: StagedFolder, env, res: ClosedLoopResult, name: str, trials: int, seed: int, video,
-                   rerun, ghosts: int, metrics: dict, slowdown: float = 4.0) -> None:
+                   rerun, ghosts: int, metrics: dict, slowdown: float = 4.0, rerun_trials: int | None = None) -> None:
     """Write run_task's files through ``stage`` (final paths in ``metrics["files"]``)."""
     task, out = env.task, stage.out
     files = {"trials": str(out / "trials.npz"), "figure": str(out / "hand_paths.png")}
-    save_trials(stage.path(out / "trials.npz"), res)
-    fig = _figure(env, res, f"{name} on MuJoCo ({trials} trials, seed {seed})")
-    save_figure(fig, stage.path(out / "hand_paths.png"))
+    with progress_stage("writing trials.npz and hand_paths.png"):
+        save_trials(stage.path(out / "trials.npz"), res)
+        fig = _figure(env, res, f"{name} on MuJoCo ({trials} trials, seed {seed})")
+        save_figure(fig, stage.path(out / "hand_paths.png"))
     hands = list(res.hand)
     hand_pos = np.stack([res.hand[h] for h in hands], axis=2)
     forces = None
@@ -284,10 +294,19 @@ def _write_outputs(stage: StagedFolder, env, res: ClosedLoopResult, name: str, t
     if rerun is not None:
         from ..outputs.rerun_log import log_trials
         L = np.asarray(task.policy.L)
-        log_trials(stage.path(rerun), t=res.t, hand_pos=hand_pos, targets=targets, x=res.x,
-                   xhat=res.xhat, u=res.u, muscle_force=res.act, perturbation=forces, gains=L,
-                   state_names=list(task.lqg.state_labels), max_trials=min(trials, 20), app_id=f"mjofc-{name}",
-                   control_names=[task.reach.model.actuator(i).name for i in range(task.reach.model.nu)])
+        labels = list(task.lqg.state_labels)
+        # the body's states (and a moving target) with their estimates; the sensory delay line
+        # and the constant are left to trials.npz
+        groups = {b: labels[task.lqg.blocks[b]] for b in ("qpos", "qvel", "act", "muscle", "target")
+                  if b in task.lqg.blocks}
+        logged = log_trials(stage.path(rerun), t=res.t, hand_pos=hand_pos, hand_vel=np.stack([res.hand_vel[h] for h in hands], 2),
+                            hand_names=hands, targets=targets, x=res.x, xhat=res.xhat, u=res.u, muscle_force=res.act,
+                            perturbation=forces, gains=L, state_names=labels, app_id=f"mjofc-{name}",
+                            states=[s for names in groups.values() for s in names], state_groups=groups,
+                            max_trials=rerun_trials,
+                            control_names=[task.reach.model.actuator(i).name for i in range(task.reach.model.nu)])
         files["rerun"] = str(rerun)
+        metrics["rerun"] = {"trials_logged": logged.trials_logged, "trials": logged.trials, "values": logged.scalars,
+                            "max_values": logged.max_scalars, "summary": logged.describe()}
     metrics["files"] = files
     write_json(stage.path(out / "metrics.json"), metrics)

@@ -2,6 +2,7 @@
 simulations of the main text and the supplement, one module per figure group.
 
     params          the point-mass parameters of Suppl. §2–3 (Sims 1–6)
+    criteria        the claims' statistical criteria (standard errors over trials, trends)
     fig1_sims12     Fig. 1 (one-step redundancy) and Sims 1–2 (Fig. 2a: aiming, intercept)
     fig2b           Fig. 2b: sensitivity of the intercept model, one parameter at a time
     trajectory      Sims 3–6: the 2-D point mass, via-point tasks, the along-path variance
@@ -13,6 +14,11 @@ simulations of the main text and the supplement, one module per figure group.
     pole_tracking   Sim 9 (Fig. 6d–e): sinusoid tracking, a perturbation, phase modes
     pole_learning   Sim 10 (Fig. 6f left): learning a postural feedback law
     figures, figures_pole   the plots
+
+Each claim is a ``paper`` claim (a verbatim quote of the paper, where it stands, and its
+criterion: the paper's printed number at its precision, or a stated statistical criterion of
+:mod:`.criteria`), a ``check`` (a property that holds by construction) or a ``departure`` (a
+paper claim that does not come out, with its reason and recorded range).
 
 A new experiment starts from a copy of one module: parameters at the top with their source,
 then build → solve → simulate → measure → plot, each a call into the library.

@@ -6,6 +6,10 @@ Sims 1–2 (Suppl. §3, shared parameters in :mod:`.params`): a 2-D point mass e
 a line of sight (Sim 1, aiming), or two 1-D masses ending together (Sim 2, intercept); the
 final-state distribution is elongated along the task-irrelevant direction. Movements last
 50 time steps (500 ms).
+
+Claims on the Monte Carlo trials hold when the effect exceeds 3 standard errors over the trials
+(delta method; :mod:`.criteria`); the two Fig. 1 laws act on the same states and noise draws,
+so their differences are paired.
 """
 
 from __future__ import annotations

@@ -18,6 +18,12 @@ Choices (where the paper leaves a number open; each is a module constant):
   ``mean_path_phase_deg``): the transition is where X1's mean oscillation shrinks to a few
   millimetres and changes sign (an anti-resonance of X1; 2.5 mm at 2.9 Hz against 95 mm at
   1.5 Hz), so the trials' minima of a nearly still X1 scatter there.
+* Criteria (the paper prints no numbers): in phase is |phase| < 45°, anti-phase |phase| > 135°
+  (nearer the mode than the quadrature ±90°); a "fairly sharp" transition spans at most 0.5 Hz,
+  a fifth of the 1.5–4-Hz range; "the phase fluctuations increased" when the largest circular
+  s.d. lies in the transition and exceeds each end's by more than 3 s.e. (a bootstrap over whole
+  trials, whose minima are not independent); the perturbation claim compares the peak RMS
+  deviations by more than 3 s.e. (:mod:`.criteria`).
 """
 
 from __future__ import annotations
