@@ -32,6 +32,7 @@ from pathlib import Path
 
 from mjofc.controllers.errors import BadInput
 from mjofc.scripts import exits
+from mjofc.scripts.cli_hints import check_task, did_you_mean, unrecognized_hint
 from mjofc.scripts.exits import EXIT_HELP, EXIT_STATUS
 
 __all__ = ["main", "build_parser", "EXIT_STATUS"]
@@ -52,56 +53,9 @@ class _Parser(argparse.ArgumentParser):
         return super().parse_known_args(args, namespace)
 
     def error(self, message):  # noqa: D401 - argparse API
-        hint = f" (see '{self.prog} --help')"
-        if message.startswith("unrecognized arguments:"):
-            words = message.split(":", 1)[1].split()
-            options = [w for w in words if "=" in w and not w.startswith("-")]
-            flag = _flag_hint(words, self._command_parser())
-            if flag:
-                hint = flag
-            elif options:  # `mjofc run TASK field_gain=13`: a task option without --opt
-                hint = (f" (task options go after --opt, e.g. --opt {options[0]}; see 'mjofc run --help' and "
-                        "'mjofc list')")
+        hint = unrecognized_hint(message, self, getattr(self, "_argv", [])) or f" (see '{self.prog} --help')"
         sys.stderr.write(f"{PROG}: error: {message}{hint}\n")
         sys.exit(2)
-
-    def _command_parser(self) -> argparse.ArgumentParser | None:
-        """The parser of the subcommand on the command line (``run`` of ``mjofc run ...``)."""
-        commands = next((a.choices for a in self._actions if isinstance(a, argparse._SubParsersAction)), {})
-        return next((commands[w] for w in getattr(self, "_argv", []) if w in commands), None)
-
-
-def _did_you_mean(word: str, known) -> str:
-    """``"did you mean 'x'? "`` for the closest of ``known`` to ``word`` (difflib), else ``""``."""
-    import difflib
-
-    close = difflib.get_close_matches(word, [str(k) for k in known], n=1, cutoff=0.6)
-    return f"did you mean {close[0]!r}? " if close else ""
-
-
-def _flag_hint(words: list[str], command: argparse.ArgumentParser | None) -> str | None:
-    """The hint for an unknown ``--name [value]`` among the unrecognized ``words``: the command's
-    own flag it resembles (``--trails`` -> ``--trials``), else for a command with ``--opt`` the
-    task option written as a flag (``--field_gain 13`` -> ``--opt field_gain=13``)."""
-    import difflib
-
-    if command is None:
-        return None
-    flags = [s for a in command._actions for s in a.option_strings if s.startswith("--")]
-    for i, word in enumerate(words):
-        if not word.startswith("--") or len(word) < 3:
-            continue
-        name, eq, value = word[2:].partition("=")
-        if not eq and i + 1 < len(words) and not words[i + 1].startswith("-"):
-            value = words[i + 1]
-        close = difflib.get_close_matches(f"--{name}", flags, n=1, cutoff=0.75)
-        if close:
-            return f" (did you mean {close[0]}? see '{command.prog} --help')"
-        option = name.replace("-", "_")
-        if "--opt" in flags and option.isidentifier():
-            return (f" (task options go after --opt, e.g. --opt {option}={value or 'VALUE'}; see "
-                    f"'{command.prog} --help' and 'mjofc list')")
-    return None
 
 
 def _int_at_least(lowest: int, what: str):
@@ -192,7 +146,7 @@ def _select(requested: list[str], plant: str | None):
     unknown = [n for n in requested if n not in known]
     if unknown:
         what = "reproduction" if len(unknown) == 1 else "reproductions"
-        raise UsageError(f"unknown {what} {', '.join(repr(n) for n in unknown)}; {_did_you_mean(unknown[0], known)}"
+        raise UsageError(f"unknown {what} {', '.join(repr(n) for n in unknown)}; {did_you_mean(unknown[0], known)}"
                          f"known: {', '.join(known)} (or 'all')")
     chosen = list(dict.fromkeys(requested))  # keep order, drop repeats
     for n in chosen:
@@ -328,16 +282,12 @@ def _add_run_parser(sub) -> argparse.ArgumentParser:
                    help="other trials drawn faintly in the video (default 3)")
     p.add_argument("--slowdown", metavar="X", type=positive_number, default=4.0,
                    help="slow motion of the video: seconds of video per simulated second (default 4)")
-    p.add_argument("--rerun", metavar="FILE", type=Path, default=None,
-                   help="write a rerun recording (.rrd) of the trials, with its viewer layout, to FILE (missing "
-                   "folders are created); open it with 'rerun FILE', or on a machine without a display copy FILE "
-                   "to one with rerun or run 'rerun --serve-web FILE' and open the printed address in a browser")
+    p.add_argument("--rerun", metavar="FILE", type=Path, default=None, help="write a rerun recording (.rrd, with "
+                   "its viewer layout) to FILE, creating missing folders; view it with 'rerun FILE' (without a display: "
+                   "copy FILE to a machine with one, or 'rerun --serve-web FILE' and open the address it prints)")
     p.add_argument("--rerun-trials", metavar="K", type=_int_at_least(1, "an integer >= 1"), default=None,
-                   help="trials logged one by one in the recording (default: every trial, up to "
-                   "2 million logged values; the mean and SD always use every trial)")
-    p.add_argument("--quiet", action="store_true",
-                   help="show no progress (stages, frames, recorded trials); progress is shown only when "
-                   "stderr is a terminal")
+                   help="trials logged one by one (default: all, up to 2 million values; mean and SD use all)")
+    p.add_argument("--quiet", action="store_true", help="show no progress (shown only when stderr is a terminal)")
     p.set_defaults(func=_cmd_run)
     return p
 
@@ -354,9 +304,7 @@ def _cmd_run(args) -> int:
     from mjofc.tasks.runs.task_run import check_outputs, run_task
 
     set_quiet(args.quiet)
-    _check_task(args.task, dict(args.opt))  # an unknown task or option: one clear line before anything runs
-    if args.rerun_trials is not None and args.rerun is None:
-        raise UsageError("--rerun-trials chooses the trials of a rerun recording: give --rerun FILE too")
+    check_task(args.task, dict(args.opt))  # an unknown task or option: one clear line before anything runs
     out = args.out or Path("out") / args.task
     try:  # the destinations, before anything is simulated
         check_outputs(out, video=args.video, rerun=args.rerun, prefix="--")
@@ -382,26 +330,6 @@ def _cmd_run(args) -> int:
               "the other results are written", file=sys.stderr)
         status = 3
     return status
-
-
-def _check_task(name: str, options: dict) -> None:
-    """A UsageError, with the closest known name (difflib), for an unknown task or task option
-    (``seed`` is left to run_task, which says how the trials are seeded)."""
-    import inspect
-
-    from mjofc.tasks.envs import registry
-
-    known = registry.names()
-    if name not in known:
-        raise UsageError(f"unknown task {name!r}; {_did_you_mean(name, known)}known: {', '.join(known)}")
-    entry = registry.get(name)
-    if any(p.kind is p.VAR_KEYWORD for p in inspect.signature(entry.factory).parameters.values()):
-        return
-    accepted = [k for k in entry.options if k != "seed"]
-    unknown = [k for k in options if k not in accepted and k != "seed"]
-    if unknown:
-        raise UsageError(f"task {name!r} got an unknown option ({', '.join(map(repr, unknown))}); "
-                         f"{_did_you_mean(unknown[0], accepted)}its options: {', '.join(accepted)}")
 
 
 # --- sweep ----------------------------------------------------------------------------------
@@ -453,7 +381,7 @@ def _cmd_sweep(args) -> int:
     grid = dict(args.grid)
     if len(grid) < len(args.grid):
         raise UsageError("an option is given twice with --grid; give each swept option once")
-    _check_task(args.task, {**dict(args.opt), **grid})  # an unknown task or option, with "did you mean"
+    check_task(args.task, {**dict(args.opt), **grid})  # an unknown task or option, with "did you mean"
     try:  # the destination, before anything runs
         check_output_folder(out, OUTPUTS, label="--out")
     except ValueError as exc:
@@ -508,9 +436,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="run the reproductions' sweeps on this Dask cluster (e.g. tcp://HOST:8786; default: "
                    "the environment variable MJOFC_SCHEDULER, else local processes)")
-    p.add_argument("--quiet", action="store_true",
-                   help="show no progress (the reproduction running, its sweeps' bars); progress is shown "
-                   "only when stderr is a terminal")
+    p.add_argument("--quiet", action="store_true", help="show no progress (shown only when stderr is a terminal)")
     p.set_defaults(func=_cmd_reproduce)
 
     _add_run_parser(sub)

@@ -94,3 +94,42 @@ def test_an_open_ended_perturbation_window_is_accepted(reach):
 def test_unknown_hand_site_is_named_as_a_site(reach):
     with pytest.raises(UnknownNameError, match="site 'nope'"):
         run(reach, hand_sites=("nope",))
+
+
+# --- the MJCF plant must be the LQG model's, and the run must fit in memory ----------------
+def test_a_mujoco_model_other_than_the_lqg_models_is_refused_naming_the_mismatch(reach):
+    """Regression: the two_point_masses plant under point_mass_2d's LQG model ran without a word."""
+    from mjofc import models
+
+    with pytest.raises(ValueError, match=r"does not match the LQG model: sensor values 6 where the LQG model has "
+                                         r"12; no sensor 'q_x'.*simulate the model the LQG model was built from"):
+        run_closed_loop(reach.lqg, models.load("two_point_masses"), reach.policy, 2, np.random.default_rng(0))
+    with pytest.raises(ValueError, match=r"time step 0.005 s where the LQG model has 0.01 s"):
+        run_closed_loop(reach.lqg, models.load("point_mass_2d", timestep=0.005), reach.policy, 2,
+                        np.random.default_rng(0))
+
+
+def test_a_run_larger_than_the_memory_is_refused_before_allocating(reach, monkeypatch):
+    from mjofc.controllers import errors
+    from mjofc.controllers.linear_sim import simulate
+
+    monkeypatch.setattr(errors, "available_memory", lambda: 10**9)
+    with pytest.raises(errors.TooLarge, match=r"1000000 trials of 31 steps would need about .* of memory; 1 GB are "
+                                             r"available; run fewer trials"):
+        run(reach, n_trials=1_000_000)
+    with pytest.raises(errors.TooLarge, match=r"1000000 trials of 31 steps on the linear model would need about"):
+        simulate(reach.policy, 1_000_000, np.random.default_rng(0))
+
+
+def test_a_diverged_batch_is_not_valid_and_a_normal_one_is(reach):
+    """invalid_reason: a realized cost 10⁶ times the linear model's expected cost, or a hand faster
+    than sound, mark a run as not valid; an ordinary batch of the same reach passes both."""
+    from mjofc.tasks.sim.closed_loop import MAX_HAND_SPEED, VALID_COST_FACTOR, invalid_reason
+
+    res = run(reach, n_trials=4)
+    expected = float(res.cost.mean())
+    assert invalid_reason(res, expected) is None
+    assert invalid_reason(res, 2 * expected / VALID_COST_FACTOR) is None  # half the limit
+    assert "times the linear model's expected cost" in invalid_reason(res, 0.5 * expected / VALID_COST_FACTOR)
+    res.hand_vel["hand"][1, 7, 0] = 1.01 * MAX_HAND_SPEED
+    assert "(trial 1, step 7; above 343 m/s)" in invalid_reason(res, expected)

@@ -59,7 +59,8 @@ def test_failed_claim_gives_status_1_and_still_writes(tmp_path, capsys, monkeypa
         rep.name, rep.title, rep.source, rep.trials, failing, rep.plants))
     assert main(["reproduce", rep.name, "--trials", str(rep.minimum_trials), "--out", str(tmp_path)]) == 1
     out = capsys.readouterr().out
-    assert "[FAILED] an impossible claim (by design)" in out
+    assert any(line.strip().startswith("[FAILED]") and line.endswith("paper: an impossible claim (by design)")
+               for line in out.splitlines()), out
     assert (tmp_path / rep.name / "metrics.json").is_file()
     assert "[FAILED]" in (tmp_path / "report.md").read_text()
 
@@ -236,9 +237,28 @@ def test_run_recording_reads_back_with_the_logged_commands(tmp_path):
     assert main(["run", "point_mass_reach", "--trials", "3", "--out", str(out), "--rerun", str(out / "r.rrd")]) == 0
     rec = read_recording(out / "r.rrd")
     data = np.load(out / "trials.npz")
-    assert {"trials/0/hand", "mean/hand", "gains/L/0_0"} <= rec["entity_paths"]
+    # named by the model: the actuator x, the site hand, the state labels
+    assert {"trials/2/hand", "mean/hand", "gains/L/x/q_x", "trials/0/speed/hand", "trials/0/x/q_x",
+            "trials/0/xhat/dq_y", "trials/0/muscle_force/y"} <= rec["entity_paths"]
+    assert not any("proprio" in p for p in rec["entity_paths"] if p.startswith("trials/"))  # the delay line: in trials.npz
     u1 = rec["scalars"]["trials/1/u/x"]
     assert np.allclose(u1.values, data["u"][1, :, 0])
+
+
+def test_run_says_what_the_recording_holds_and_rerun_trials_chooses(tmp_path, capsys):
+    from mjofc.tasks.outputs.rerun_log import read_blueprint, read_recording
+
+    out = tmp_path / "pm"
+    assert main(["run", "point_mass_reach", "--trials", "3", "--out", str(out), "--rerun", str(out / "r.rrd"),
+                 "--rerun-trials", "2", "--quiet"]) == 0
+    assert f"rerun: {out / 'r.rrd'} (2 of 3 trials" in capsys.readouterr().out
+    paths = read_recording(out / "r.rrd")["entity_paths"]
+    assert "trials/1/hand" in paths and "trials/2/hand" not in paths
+    assert json.loads((out / "metrics.json").read_text())["rerun"]["trials_logged"] == 2
+    views = read_blueprint(out / "r.rrd")["views"]
+    assert "hands, targets and forces (top view)" in views and "qpos: true (thick) vs estimated (trial 0)" in views
+    assert main(["run", "point_mass_reach", "--rerun-trials", "2"]) == 2
+    assert "give the recording's path (--rerun FILE) too" in one_error_line(capsys)
 
 
 def test_fit_stiffness_through_the_mjofc_command(tmp_path):
@@ -288,3 +308,33 @@ def test_environments_import_headless_without_a_glfw_error():
 def test_a_task_option_without_opt_gets_a_hint(capsys):
     assert main(["run", "arm_reach", "field_gain=13"]) == 2
     assert "task options go after --opt, e.g. --opt field_gain=13" in one_error_line(capsys)
+
+
+@pytest.mark.parametrize("argv, hint", [
+    (["run", "arm_reach", "--field_gain", "13"], "task options go after --opt, e.g. --opt field_gain=13"),
+    (["run", "arm_reach", "--field-gain", "13"], "task options go after --opt, e.g. --opt field_gain=13"),
+    (["run", "arm_reach", "--field-gain=13"], "task options go after --opt, e.g. --opt field_gain=13"),
+    (["run", "arm_reach", "--trails", "3"], "did you mean --trials?"),
+    (["sweep", "arm_reach", "--grid", "field_gain=0,5", "--motor_noise", "1"], "--opt motor_noise=1"),
+])
+def test_a_task_option_written_as_a_flag_gets_a_hint(argv, hint, capsys):
+    assert main(argv) == 2
+    assert hint in one_error_line(capsys)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["run", "arm_rech"], "unknown task 'arm_rech'; did you mean 'arm_reach'? known: arm_reach"),
+    (["run", "arm_reach", "--opt", "feild_gain=3"], "did you mean 'field_gain'? its options: direction"),
+    (["sweep", "arm_reach", "--grid", "field_gian=0,5"], "did you mean 'field_gain'?"),
+    (["reproduce", "todorov2002-sim88"], "did you mean 'todorov2002-sim8'? known:"),
+])
+def test_unknown_names_get_did_you_mean(argv, message, capsys):
+    assert main(argv) == 2
+    assert message in one_error_line(capsys)
+
+
+def test_help_says_missing_folders_are_created_and_how_to_view_a_recording(capsys):
+    assert main(["run", "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "FILE's missing folders are created" in out and "rerun --serve-web FILE" in out
+    assert "--rerun-trials K" in out and "--quiet" in out

@@ -366,8 +366,8 @@ def test_a_reproduction_at_too_few_trials_is_not_judged(tmp_path, capsys, monkey
     _fake(monkeypatch, trials=1000)  # minimum 100 trials
     assert main(["reproduce", "fake-rep", "--trials", "2", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "[not judged] it ran" in out and "claims not judged (fewer trials than its minimum of 100)" in out
-    assert "all claims held: 0/0 in 0 reproduction(s)" in out
+    assert "[not judged] paper: it ran" in out and "claims not judged (fewer trials than its minimum of 100)" in out
+    assert "in 0 reproduction(s)" in out and "not judged (fewer trials than their minimum): fake-rep" in out
     saved = json.loads((tmp_path / "fake-rep" / "metrics.json").read_text())
     assert saved["judged"] is False and saved["min_trials"] == 100
     assert "not judged" in (tmp_path / "report.md").read_text()

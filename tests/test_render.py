@@ -1,4 +1,4 @@
-"""Headless rendering of trials to MP4/GIF (mjofc.tasks.outputs.render, .overlays, .clip)."""
+"""Headless rendering of trials to MP4/GIF (mjofc.tasks.outputs.render, .overlays, .legend, .clip)."""
 
 import os
 import subprocess
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mjofc import models
-from mjofc.tasks.outputs import clip, overlays, render
+from mjofc.tasks.outputs import clip, legend, overlays, render
 
 SIZE = (160, 160)
 N = 10
@@ -76,7 +76,7 @@ def test_a_backend_that_cannot_render_is_a_clear_error(arm, qpos, tmp_path, monk
 
 def test_mp4_and_gif(arm, qpos, tmp_path):
     t = np.arange(N) * DT
-    mp4, frames = render.render_trials(arm, qpos, tmp_path / "clip.mp4", t=t, size=SIZE,
+    mp4, frames = render.render_trials(arm, qpos, tmp_path / "clip.mp4", t=t, size=SIZE, legend=False,
                                        return_frames=True)
     assert mp4 == tmp_path / "clip.mp4" and mp4.stat().st_size > 0
     assert frames.shape == (N, SIZE[1], SIZE[0], 3) and frames.dtype == np.uint8
@@ -107,10 +107,10 @@ def test_targets_forces_ghosts(arm, qpos, tmp_path):
     forces = np.zeros((3, N, 1, 3))
     forces[:, :, 0, 0] = 15.0  # 15 N along +x: a 0.15 m arrow
     _, plain = render.render_trials(arm, qpos[:1], tmp_path / "plain.gif", t=t, size=SIZE,
-                                    trail=False, return_frames=True)
+                                    trail=False, legend=False, return_frames=True)
     _, drawn = render.render_trials(arm, qpos, tmp_path / "drawn.gif", t=t, size=SIZE,
-                                    targets=targets, forces=forces, ghosts=2, trail=True,
-                                    return_frames=True)
+                                    targets=targets, forces=forces, ghosts=2, trail=True, force_scale=0.01,
+                                    legend=False, return_frames=True)
     assert drawn.shape == plain.shape
     assert _red(drawn).sum() > _red(plain).sum() + 10 * N  # force arrows (~0.15 m = 20 px)
     assert _green(drawn).sum() > _green(plain).sum() + 5 * N  # target spheres
@@ -123,10 +123,10 @@ def test_markers_are_black_spheres_drawn_over_the_bodies(arm, qpos, tmp_path):
     """A marker (e.g. a one-cursor task's cursor) at the hand: drawn, and not hidden by the
     forearm it sits on (overlays are lifted toward the camera)."""
     t = np.arange(N) * DT
-    _, plain = render.render_trials(arm, qpos[:1], tmp_path / "p.gif", t=t, size=SIZE, trail=False,
+    _, plain = render.render_trials(arm, qpos[:1], tmp_path / "p.gif", t=t, size=SIZE, trail=False, legend=False,
                                     return_frames=True)
     hand = overlays.site_paths(arm, mujoco.MjData(arm), qpos[0], [mujoco.mj_name2id(arm, mujoco.mjtObj.mjOBJ_SITE, "hand")])
-    _, marked = render.render_trials(arm, qpos[:1], tmp_path / "m.gif", t=t, size=SIZE, trail=False,
+    _, marked = render.render_trials(arm, qpos[:1], tmp_path / "m.gif", t=t, size=SIZE, trail=False, legend=False,
                                      markers=hand[:, 0], return_frames=True)
     dark = lambda f: (f.max(axis=-1) < 40).sum()  # noqa: E731  (near-black pixels)
     assert all(dark(m) > dark(p) + 20 for m, p in zip(marked, plain))
@@ -177,3 +177,69 @@ def test_bad_suffix_raises(arm, qpos, tmp_path):
     with pytest.raises(ValueError):
         render.render_trials(arm, qpos, tmp_path / "clip")
     assert not any(tmp_path.iterdir())
+
+
+# --- what the frames say: arrows of a stated scale, a colour per hand, a caption and a legend ------
+def test_force_scale_is_a_round_number_per_newton():
+    # 2 N, 400 px/m, 480 px high: 10 % of the height is 0.12 m, 0.06 m/N, rounded to 0.05 m/N
+    assert overlays.force_scale_for(2.0, 400.0, 480, 1.0) == pytest.approx(0.05)
+    assert overlays.force_scale_for(0.5, 400.0, 480, 1.0) == pytest.approx(0.2)
+    assert overlays.force_scale_for(2.0, None, 480, 1.0) == pytest.approx(0.05)  # 10 % of the extent
+    assert [legend.length_per_newton(s) for s in (0.05, 0.002, 2.0)] == ["5 cm", "2 mm", "2 m"]
+    assert legend.readable("left_hand") == "left hand"
+
+
+def test_force_arrows_are_visible_whatever_the_force(arm, qpos, tmp_path):
+    """A small force (0.3 N) gets an arrow about a tenth of the frame high, not a tick."""
+    t = np.arange(N) * DT
+    forces = np.zeros((1, N, 1, 3))
+    forces[0, :, 0, 0] = 0.3
+    size = (240, 240)
+    _, frames = render.render_trials(arm, qpos[:1], tmp_path / "f.gif", t=t, size=size, trail=False,
+                                     forces=forces, legend=False, return_frames=True)
+    cols = np.flatnonzero(_red(frames[N // 2]).any(axis=0))
+    assert 0.05 * size[1] < cols.max() - cols.min() < 0.2 * size[1]
+
+
+def test_each_hand_has_its_own_trail_colour(tmp_path):
+    pair = models.load("bimanual_pair")
+    q0 = np.array(pair.key("start").qpos) if pair.nkey else np.zeros(pair.nq)
+    qs = q0 + np.linspace(0.0, 1.0, N)[:, None] * 0.5 * np.array([1.0, -1.0, -1.0, 1.0])[: pair.nq]
+    sites = overlays.default_hand_sites(pair)
+    assert len(sites) == 2
+    _, frames = render.render_trials(pair, qs, tmp_path / "pair.gif", size=(240, 240), fps=100, legend=False,
+                                     return_frames=True)
+    last = frames[-1].astype(int)
+    for h in range(2):
+        rgb = (overlays.hand_rgba(h)[:3] * 255).astype(int)
+        near = (np.abs(last - rgb).max(axis=-1) < 40).sum()
+        assert near > 30, (sites[h], near)
+    assert not np.allclose(overlays.hand_rgba(0), overlays.hand_rgba(1))
+
+
+def test_caption_time_and_legend_are_written_into_the_frames(arm, qpos, tmp_path):
+    t = np.arange(N) * DT
+    forces = np.zeros((1, N, 1, 3))
+    forces[0, :, 0, 0] = 2.0
+    kwargs = dict(t=t, size=(320, 320), forces=forces, targets=[0.15, 0.45, 0.0], return_frames=True)
+    _, bare = render.render_trials(arm, qpos[:1], tmp_path / "bare.gif", legend=False, **kwargs)
+    _, text = render.render_trials(arm, qpos[:1], tmp_path / "text.gif", caption="arm: field_gain=2", **kwargs)
+    top, bottom = (slice(0, 60), slice(0, 160)), (slice(240, 320), slice(0, 160))
+    changed = lambda region: np.abs(text[(slice(None),) + region].astype(int)  # noqa: E731
+                                    - bare[(slice(None),) + region].astype(int)).max(axis=-1) > 30
+    assert all(changed(top)[i].sum() > 200 and changed(bottom)[i].sum() > 200 for i in range(N))
+    # the time line changes from frame to frame; the legend stays
+    assert (text[0][top] != text[-1][top]).any()
+    np.testing.assert_array_equal(changed(bottom)[0], changed(bottom)[-1])
+
+
+def test_legend_names_what_is_drawn(arm, qpos):
+    data = mujoco.MjData(arm)
+    site = [mujoco.mj_name2id(arm, mujoco.mjtObj.mjOBJ_SITE, "hand")]
+    forces = np.zeros((1, N, 1, 3))
+    forces[0, :, 0, 1] = 1.0
+    ov = overlays.Overlays(arm, data, qpos[:1], site, ghosts=0, camera="top", extent=float(arm.stat.extent),
+                           size=(480, 480), targets=np.zeros((1, N, 1, 3)), markers=np.zeros((1, N, 1, 3)),
+                           forces=forces, force_scale=0.02)
+    labels = [e.label for e in render._legend_entries(["hand"], ov, True, "cursor", "force field")]
+    assert labels == ["hand path", "target", "cursor", "force field: 2 cm per N"]

@@ -190,3 +190,17 @@ def test_shape_errors(data, tmp_path):
     with pytest.raises(ValueError, match="names given for hand_pos"):
         log_trials(tmp_path / "bad.rrd", t=data["t"], hand_pos=data["hand_pos"], hand_names=["hand"])
     assert not (tmp_path / "bad.rrd").exists()
+
+
+def test_rerun_verifies_the_file(written):
+    """rerun's own command line loads and interprets the file, recording and blueprint stores."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
+    if exe is None:
+        pytest.skip("the rerun command is not installed")
+    out = subprocess.run([exe, "rrd", "verify", str(written.path)], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and "verified without error" in out.stdout + out.stderr, out.stdout + out.stderr

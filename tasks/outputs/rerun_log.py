@@ -53,9 +53,10 @@ _PALETTE = [[31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40], [148, 
 
 # --------------------------------------------------------------------------- writing
 
-#: Default cap on the values logged per trial (points, vectors and scalars, over all time steps):
-#: without ``max_trials``, as many trials are logged individually as fit under it (at least one).
-#: Two million values are about 16 MB before rerun's compression.
+#: Default cap on the values logged one trial at a time (point coordinates, vector components and
+#: scalars, over all time steps): without ``max_trials``, as many trials are logged as fit under
+#: it (at least one). A value takes about 30 bytes of the file (each sample carries its time
+#: and a row id): two million values make about 60 MB; 200 bimanual trials are 1.3 million.
 MAX_SCALARS = 2_000_000
 
 

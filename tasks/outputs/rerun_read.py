@@ -93,7 +93,7 @@ def read_recording(path, *, timeline: str = "t") -> dict[str, Any]:
     Returns a dict with
         ``"application_id"``: the recording's application id;
         ``"entity_paths"``: set of entity paths that hold data, without the leading ``/``
-        (``trials/0/hand``, ``trials/0/u/0``, ...; rerun's own ``__properties`` excluded);
+        (``trials/0/hand``, ``trials/0/u/left_shoulder``, ...; rerun's own ``__properties`` excluded);
         ``"timelines"``: set of time-line names;
         ``"scalars"``: {entity path: Series(t (n,) seconds, values (n,) or (n, k))} for every
         entity with ``Scalars`` on the time line ``timeline``, sorted by time;

@@ -89,12 +89,16 @@ def run_and_record(video, rerun, *, cursor: str = "one", direction: str = "right
         if video is not None:
             from ..outputs.render import render_trials
             render_trials(exp.model, res.qpos, video, t=res.t, targets=targets, forces=forces,
-                          ghosts=min(int(ghosts), T - 1), hand_sites=sites)
+                          ghosts=min(int(ghosts), T - 1), hand_sites=sites,
+                          markers=hand_pos.mean(axis=2) if cursor == "one" else None,
+                          marker_label="cursor (mean of the hands)", force_label=f"field on the {PERTURBED_SITE}",
+                          caption=f"Diedrichsen 2007 pair: {cursor} cursor, field gain {gain:g} N s/m")
             written.append(Path(video))
         if rerun is not None:
             from ..outputs.rerun_log import log_trials
             log_trials(rerun, t=res.t, hand_pos=hand_pos, targets=targets, x=res.x, xhat=res.xhat, u=res.u,
-                       muscle_force=res.act, perturbation=forces, gains=np.asarray(exp.policy.L),
+                       muscle_force=res.act, perturbation=forces, gains=np.asarray(exp.policy.L), hand_names=sites,
+                       hand_vel=np.stack([res.hand_vel[s] for s in sites], axis=2),
                        state_names=list(exp.lqg.state_labels), max_trials=min(int(max_logged_trials), T),
                        app_id=f"mjofc-diedrichsen2007-{cursor}-cursor",
                        control_names=[exp.model.actuator(i).name for i in range(exp.model.nu)])

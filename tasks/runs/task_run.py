@@ -233,6 +233,9 @@ def run_task(name: str, out=None, *, trials: int = 100, seed: int = 0, video=Non
     if rerun_trials is not None and (isinstance(rerun_trials, bool) or not isinstance(rerun_trials, (int, np.integer))
                                      or rerun_trials < 1):
         raise ValueError(f"rerun_trials must be an integer >= 1 (the trials logged one by one); got {rerun_trials!r}")
+    if rerun_trials is not None and rerun is None:
+        raise ValueError("rerun_trials (--rerun-trials) chooses the trials of a rerun recording: give the recording's "
+                         "path (--rerun FILE) too")
     with progress_stage(f"{name}: building the task and solving its policy"):
         env = load(name, **options)
     task = env.task

@@ -4,7 +4,8 @@ Where the paper prints a number, a claim tests that number at the paper's printe
 (:func:`rounds_to`). Where it states a direction ("smaller", "increases", "elongated") without
 a number, a claim on Monte Carlo trials holds when the effect exceeds ``Z = 3`` standard errors
 over the trials, and a trend over a swept parameter holds when Spearman's ρ has the stated sign
-with p < ``P_TREND`` = 0.01 (:func:`mjofc.tasks.analysis.stats.spearman`). The standard errors
+with p < ``P_TREND`` = 0.01 (:func:`mjofc.tasks.analysis.stats.spearman`: scipy's p, from the
+t approximation, which is rough for the 5–8 settings of a sweep). The standard errors
 are delta-method (influence-function) estimates from the trials themselves, so they need no
 Gaussian assumption: for a statistic that is a mean over trials of a per-trial quantity c_k
 (to first order), s.e. = s.d.(c) / √n. Conditions compared on common random numbers are
@@ -53,6 +54,11 @@ def rounds_to(value: float, printed: float, decimals: int) -> bool:
     """``value`` rounds to the paper's ``printed`` number at its printed ``decimals``:
     |value − printed| < ½·10^−decimals."""
     return bool(abs(value - printed) < 0.5 * 10.0 ** -decimals)
+
+
+def fmt_p(p: float) -> str:
+    """A p-value for a claim's detail (scipy's t approximation is not meaningful below 1e-3)."""
+    return "p<0.001" if p < 1e-3 else f"p={p:.2g}"
 
 
 def trend(rho: float, p: float, sign: int) -> bool:

@@ -13,7 +13,7 @@ import numpy as np
 from ...analysis.stats import spearman
 from ...outputs.executor import run_map
 from .. import paper, reproduction
-from .criteria import P_TREND, Z, trend
+from .criteria import P_TREND, Z, fmt_p, trend
 from .fig1_sims12 import run_final_point
 from .figures import plot_fig2b
 from .params import DT
@@ -67,7 +67,7 @@ def fig2b(ctx):
         return trend(*trends[(q, name)], -1)
 
     def det(*keys):
-        return ", ".join(f"{q} vs {n}: rho={trends[(q, n)].rho:+.2f} (p={trends[(q, n)].p:.1g})" for q, n in keys)
+        return ", ".join(f"{q} vs {n}: rho={trends[(q, n)].rho:+.2f} ({fmt_p(trends[(q, n)].p)})" for q, n in keys)
 
     # z of log(aspect ratio) at every setting (aspect ratio > 1 by more than Z s.e.)
     z_ar = [np.log(a) / se for n in SWEEP

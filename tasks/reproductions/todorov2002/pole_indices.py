@@ -49,7 +49,7 @@ from ....controllers.open_loop import open_loop_policy
 from ...analysis.stats import spearman
 from ...outputs.executor import run_map
 from .. import departure, paper, reproduction
-from .criteria import P_TREND, rounds_to, trend
+from .criteria import P_TREND, fmt_p, rounds_to, trend
 from .figures_pole import plot_sim8
 from .pole import SIGMA, level_rows, pole, processes, solve, target_steps
 
@@ -329,7 +329,7 @@ def sim8(ctx):
                         f"whose index is on that level; {exact}"),
         paper("cost ratio (optimal / joint tracking) < 1 at every M and falling with M",
               bool(np.all(ratio < 1) and trend(rho, tr.p, -1)),
-              f"{ratio[0]:.2f} at M = {Mv[0]} to {ratio[-1]:.2f} at M = {Mv[-1]}, rho {rho:+.2f} (p={tr.p:.1g}); "
+              f"{ratio[0]:.2f} at M = {Mv[0]} to {ratio[-1]:.2f} at M = {Mv[-1]}, rho {rho:+.2f} ({fmt_p(tr.p)}); "
               f"with matched means {ratio_m[0]:.3f} to {ratio_m[-1]:.3f}, rho {rho_m:+.2f}",
               quote="At the same time, the performance achieved by the optimal controller improved relative to the "
                     "performance of a trajectorytracking controller whose desired trajectory matched the average "
@@ -354,7 +354,7 @@ def sim8(ctx):
         paper("observed < reshuffled end-effector variance for every M > 1, the gap growing with M",
               bool(np.all(obs[Mv > 1] < resh[Mv > 1]) and trend(rho_gap, tr_gap.p, +1)),
               f"gap {gap[Mv > 1][0] * 1e4:.3f} cm² at M = {Mv[Mv > 1][0]} to {gap[-1] * 1e4:.3f} cm² at M = {Mv[-1]}, "
-              f"rho {rho_gap:+.2f} (p={tr_gap.p:.1g})",
+              f"rho {rho_gap:+.2f} ({fmt_p(tr_gap.p)})",
               quote="This measure increased with mechanical complexity (Fig. 6f, right).", where=where,
               criterion=f"observed < reshuffled at each M > 1 and Spearman rho > 0 with p < {P_TREND:g} over the "
                         f"{int((Mv > 1).sum())} values of M > 1; {exact}"),

@@ -1,0 +1,149 @@
+"""The two passes of the generalized LQG iteration (Todorov & Jordan 2002 Suppl. eqs 2–3;
+Todorov 2005 eqs 4.2–4.4 and 5.2–5.4) as two kernels, interpreted or compiled by numba.
+
+Each kernel is plain Python over 2-D products (``@``), ``np.linalg.cholesky / solve / pinv``
+and loops — the subset of numpy that numba compiles — so the compiled and the interpreted pair
+are one source: :func:`passes` returns ``numba.njit`` of these functions (``backend="numba"``,
+the default when numba imports) or the functions themselves (``backend="numpy"``, the
+pure-numpy path). They perform the same operations in the same order; the two differ only by
+the rounding of the BLAS/LAPACK builds that numpy and numba (through scipy) call.
+
+The arithmetic is that of :mod:`mjofc.controllers.lqg`'s equations with the shared products
+computed once (Σe, Σx̂, Σx̂e, Sx, Se as there; A = A[t], K = K[t], L = L[t])::
+
+    forward:   X = A (Σe H'),  K = X S^+,  S = H (Σe H') + Ω_ω + Σ_j D_j (Σe + Σx̂ + Σx̂e + Σx̂e') D_j'
+               (KH) Σe A' = K X'            (H Σe A' = X', Σe symmetric)
+               (A - KH) Σe A' = A (Σe A') - K X'
+               (A - BL) Σx̂e H' K' = ((A - BL) Σx̂e) (KH)'
+    backward:  A'Sx B L = (B'Sx A)' L,  B'Sx A = (Sx B)' A          (Sx symmetric)
+               A'Sx (A - BL) = A'Sx A - A'Sx B L
+               D_j' K'Se K D_j = (K D_j)' Se (K D_j)
+               tr(M N) = Σ (M ∘ N')
+
+``S^+`` is a solve when S is positive definite (its Cholesky factorization succeeds) and the
+pseudo-inverse of ``kalman_lqg.m`` when it is singular (e.g. Σe = 0 and no sensory noise).
+
+Array arguments, all float64 and C-contiguous (one compiled signature): A (T, n, n) with T = 1
+(stationary) or N - 1, B (n, m), H (p, n), C (k, n, m), D (q, p, n), the covariances Ω_ξ (n, n),
+Ω_ω (p, p), Ω_η (n, n), Q (N, n, n), R (m, m), x1 (n,), S1 (n, n), L (N-1, m, n), K (N-1, n, p).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["forward_kernel", "backward_kernel", "passes", "numba_available", "BACKENDS"]
+
+BACKENDS = ("auto", "numba", "numpy")
+
+
+def forward_kernel(A, B, H, C, D, Wxi, Wom, Weta, x1, S1, L):
+    """Filter gains K (N-1, n, p) optimal for the control gains L (T&J Suppl. eq 2)."""
+    T = L.shape[0]
+    n = B.shape[0]
+    p = H.shape[0]
+    tv = A.shape[0] > 1
+    Ht = H.T
+    K = np.zeros((T, n, p))
+    SiE = S1.copy()
+    SiX = np.outer(x1, x1)
+    SiXE = np.zeros((n, n))
+    for k in range(T):
+        Ak = A[k] if tv else A[0]
+        SEH = SiE @ Ht
+        X = Ak @ SEH
+        S = H @ SEH + Wom
+        if D.shape[0] > 0:
+            temp = SiE + SiX + SiXE + SiXE.T
+            for j in range(D.shape[0]):
+                S = S + D[j] @ temp @ D[j].T
+        try:
+            np.linalg.cholesky(S)
+            Kk = np.linalg.solve(S, X.T).T
+        except Exception:  # singular S: the pseudo-inverse, as in kalman_lqg.m
+            Kk = X @ np.linalg.pinv(S)
+        K[k] = Kk
+        KH = Kk @ H
+        AKH = Ak - KH
+        ABL = Ak - B @ L[k]
+        KHSEA = Kk @ X.T
+        newE = Weta + Wxi + Ak @ (SiE @ Ak.T) - KHSEA
+        if C.shape[0] > 0:
+            LSiL = L[k] @ SiX @ L[k].T
+            for i in range(C.shape[0]):
+                newE = newE + C[i] @ LSiL @ C[i].T
+        P = ABL @ SiXE
+        cross = P @ KH.T
+        SiX = Weta + KHSEA + ABL @ SiX @ ABL.T + cross + cross.T
+        SiE = newE
+        SiXE = P @ AKH.T - Weta
+    return K
+
+
+def backward_kernel(A, B, H, C, D, Wxi, Wom, Weta, Q, R, x1, S1, K):
+    """Control gains L (N-1, m, n) optimal for the filter gains K, and the exact expected cost
+    of the pair (K, L) (T&J Suppl. eq 3)."""
+    T = K.shape[0]
+    n = B.shape[0]
+    m = B.shape[1]
+    tv = A.shape[0] > 1
+    L = np.zeros((T, m, n))
+    Sx = Q[T].copy()
+    Se = np.zeros((n, n))
+    s = 0.0
+    WxiT = Wxi.T
+    for k in range(T - 1, -1, -1):
+        Ak = A[k] if tv else A[0]
+        Kk = K[k]
+        M = Kk @ Wom @ Kk.T + Weta + Wxi
+        s += np.sum(Sx * WxiT) + np.sum(Se * M.T)
+        SxB = Sx @ B
+        BSxA = SxB.T @ Ak
+        temp = R + B.T @ SxB
+        if C.shape[0] > 0:
+            SS = Sx + Se
+            for i in range(C.shape[0]):
+                temp = temp + C[i].T @ SS @ C[i]
+        Lk = np.linalg.solve(temp, BSxA)
+        L[k] = Lk
+        G = BSxA.T @ Lk
+        AKH = Ak - Kk @ H
+        newE = G + AKH.T @ Se @ AKH
+        Sx = Q[k] + Ak.T @ Sx @ Ak - G
+        for j in range(D.shape[0]):
+            KD = Kk @ D[j]
+            Sx = Sx + KD.T @ Se @ KD
+        Se = newE
+    cost = s + x1 @ Sx @ x1 + np.trace((Se + Sx) @ S1)
+    return L, cost
+
+
+_COMPILED: list = []
+
+
+def numba_available() -> bool:
+    """Whether numba imports (the compiled passes are then the default)."""
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def passes(backend: str = "auto"):
+    """The pair (forward, backward) of kernels for ``backend``: ``"numba"`` (compiled, cached
+    on disk after the first compilation), ``"numpy"`` (interpreted) or ``"auto"`` (numba when it
+    imports)."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(map(repr, BACKENDS))}; got {backend!r}")
+    if backend == "numpy" or (backend == "auto" and not numba_available()):
+        return forward_kernel, backward_kernel
+    if not _COMPILED:
+        try:
+            import numba
+        except ImportError:
+            raise ImportError("backend='numba' needs the numba package (pip install numba); "
+                              "backend='numpy' runs the same passes without it") from None
+        jit = numba.njit(cache=True, nogil=True)
+        _COMPILED.extend((jit(forward_kernel), jit(backward_kernel)))
+    return _COMPILED[0], _COMPILED[1]
