@@ -18,7 +18,8 @@ computed once (Σe, Σx̂, Σx̂e, Sx, Se as there; A = A[t], K = K[t], L = L[t]
     backward:  A'Sx B L = (B'Sx A)' L,  B'Sx A = (Sx B)' A          (Sx symmetric)
                A'Sx (A - BL) = A'Sx A - A'Sx B L
                D_j' K'Se K D_j = (K D_j)' Se (K D_j)
-               tr(M N) = Σ (M ∘ N')
+               tr(Se K Ω_ω K') = Σ (Se K) ∘ (K Ω_ω),  tr(M N) = Σ M ∘ N'
+               K H, K Ω_ω, K D_j for all t at once, before the recursion (K is fixed in the pass)
 
 ``S^+`` is a solve when S is positive definite (its Cholesky factorization succeeds) and the
 pseudo-inverse of ``kalman_lqg.m`` when it is singular (e.g. Σe = 0 and no sensory noise).
@@ -86,17 +87,25 @@ def backward_kernel(A, B, H, C, D, Wxi, Wom, Weta, Q, R, x1, S1, K):
     T = K.shape[0]
     n = B.shape[0]
     m = B.shape[1]
+    p = H.shape[0]
     tv = A.shape[0] > 1
+    # the products of K alone, for every step at once (one large product each)
+    Kr = K.reshape(T * n, p)
+    KH = (Kr @ H).reshape(T, n, n)
+    KWom = (Kr @ Wom).reshape(T, n, p)
+    KD = np.zeros((D.shape[0], T, n, n))
+    for j in range(D.shape[0]):
+        KD[j] = (Kr @ D[j]).reshape(T, n, n)
+    WxiT = Wxi.T
+    WT = (Weta + Wxi).T
     L = np.zeros((T, m, n))
     Sx = Q[T].copy()
     Se = np.zeros((n, n))
     s = 0.0
-    WxiT = Wxi.T
     for k in range(T - 1, -1, -1):
         Ak = A[k] if tv else A[0]
-        Kk = K[k]
-        M = Kk @ Wom @ Kk.T + Weta + Wxi
-        s += np.sum(Sx * WxiT) + np.sum(Se * M.T)
+        # tr(Sx Ω_ξ) + tr(Se (K Ω_ω K' + Ω_η + Ω_ξ))
+        s += np.sum(Sx * WxiT) + np.sum((Se @ K[k]) * KWom[k]) + np.sum(Se * WT)
         SxB = Sx @ B
         BSxA = SxB.T @ Ak
         temp = R + B.T @ SxB
@@ -107,12 +116,11 @@ def backward_kernel(A, B, H, C, D, Wxi, Wom, Weta, Q, R, x1, S1, K):
         Lk = np.linalg.solve(temp, BSxA)
         L[k] = Lk
         G = BSxA.T @ Lk
-        AKH = Ak - Kk @ H
+        AKH = Ak - KH[k]
         newE = G + AKH.T @ Se @ AKH
         Sx = Q[k] + Ak.T @ Sx @ Ak - G
         for j in range(D.shape[0]):
-            KD = Kk @ D[j]
-            Sx = Sx + KD.T @ Se @ KD
+            Sx = Sx + KD[j, k].T @ Se @ KD[j, k]
         Se = newE
     cost = s + x1 @ Sx @ x1 + np.trace((Se + Sx) @ S1)
     return L, cost

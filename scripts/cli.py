@@ -9,15 +9,10 @@
     mjofc check-plant FILE [--site NAME]
 
 ``reproduce`` writes ``DIR/NAME/`` (figures and metrics.json) per reproduction and
-``DIR/report.md`` / ``DIR/report.html`` over all of them. Exit status (:data:`EXIT_STATUS`):
-0 done (every paper claim and check held, every departure measured within its recorded range);
-1 a paper claim or check failed or a departure left its recorded range (everything is still written); 2 bad input (a
-usage error, a bad option value, a destination that is refused, a file that cannot be read),
-found before anything runs; 3 a runtime failure (a diverged or invalid run, no convergence, a
-video that could not be rendered, not enough memory, a full disk); 4 an internal error (a bug of
-mjofc: one line, the traceback in ``mjofc-error.log`` in the output folder, or on stderr with
-``MJOFC_DEBUG=1``); 130 stopped by Ctrl-C, 143 by SIGTERM (what was half written is removed,
-earlier results are kept). Errors are one line on stderr starting with ``mjofc: error:``.
+``DIR/report.md`` / ``DIR/report.html`` over all of them. Exit status (:data:`EXIT_STATUS`,
+:mod:`mjofc.scripts.exits`): 0 done, 1 a paper claim or check failed or a departure left its
+recorded range, 2 bad input (found before anything runs), 3 a runtime failure, 4 an internal
+error (a bug), 130/143 stopped by Ctrl-C/SIGTERM; every error is one line ``mjofc: error: ...``.
 A results folder is replaced as a whole when its command has finished: an error midway leaves
 the earlier folder as it was; a folder is replaced only when mjofc wrote it (its manifest
 ``.mjofc-manifest.json`` lists exactly what is in it).
@@ -320,16 +315,7 @@ def _cmd_run(args) -> int:
     for kind, path in metrics["files"].items():
         logged = f" ({metrics['rerun']['summary']})" if kind == "rerun" and "rerun" in metrics else ""
         print(f"  {kind}: {path}{logged}")
-    status = 0
-    if not metrics.get("valid", True):
-        print(f"{PROG}: error: the run is not valid (written with \"valid\": false to {out / 'metrics.json'}): "
-              f"{metrics['invalid_reason']}", file=sys.stderr)
-        status = 3
-    if metrics.get("video_error"):
-        print(f"{PROG}: error: the video {str(args.video)!r} could not be rendered ({metrics['video_error']}); "
-              "the other results are written", file=sys.stderr)
-        status = 3
-    return status
+    return exits.run_status(metrics, out, args.video)  # 3 for a run that is not valid or a video not made
 
 
 # --- sweep ----------------------------------------------------------------------------------
@@ -381,7 +367,6 @@ def _cmd_sweep(args) -> int:
     grid = dict(args.grid)
     if len(grid) < len(args.grid):
         raise UsageError("an option is given twice with --grid; give each swept option once")
-    check_task(args.task, {**dict(args.opt), **grid})  # an unknown task or option, with "did you mean"
     try:  # the destination, before anything runs
         check_output_folder(out, OUTPUTS, label="--out")
     except ValueError as exc:

@@ -40,13 +40,14 @@ from pathlib import Path
 
 from mjofc.controllers.errors import BadInput, RuntimeFailure, Terminated, during_run
 
-__all__ = ["EXIT_STATUS", "EXIT_HELP", "LOG_NAME", "run_command", "report", "set_aside_invalid_gl",
+__all__ = ["EXIT_STATUS", "EXIT_HELP", "LOG_NAME", "run_command", "run_status", "report", "set_aside_invalid_gl",
            "check_gl_for_rendering"]
 
 PROG = "mjofc"
 EXIT_STATUS = {"done": 0, "claim failed": 1, "bad input": 2, "runtime failure": 3, "internal error": 4,
                "stopped (Ctrl-C)": 130, "stopped (SIGTERM)": 143}
-EXIT_HELP = ("Exit status: 0 done (all claims held); 1 some claim failed (everything still written); 2 bad "
+EXIT_HELP = ("Exit status: 0 done; 1 a paper claim or check failed, or a departure left its recorded range "
+             "(everything still written); 2 bad "
              "input (usage, option values, refused destinations, unreadable files), found before anything runs; "
              "3 runtime failure (diverged or invalid run, no convergence, video not rendered, not enough memory); "
              "4 internal error, a bug (traceback in OUT/mjofc-error.log, or on stderr with MJOFC_DEBUG=1); "
@@ -141,6 +142,21 @@ def report(exc: Exception, args) -> int:
     if debug:
         traceback.print_exception(exc)
     return 4
+
+
+def run_status(metrics: dict, out, video) -> int:
+    """The exit status of a finished ``mjofc run``: 3, with one line on stderr each, when the run
+    is not valid (``metrics["valid"]`` false) or its video could not be rendered; else 0."""
+    status = 0
+    if not metrics.get("valid", True):
+        print(f"{PROG}: error: the run is not valid (written with \"valid\": false to {Path(out) / 'metrics.json'}): "
+              f"{metrics['invalid_reason']}", file=sys.stderr)
+        status = 3
+    if metrics.get("video_error"):
+        print(f"{PROG}: error: the video {str(video)!r} could not be rendered ({metrics['video_error']}); "
+              "the other results are written", file=sys.stderr)
+        status = 3
+    return status
 
 
 def _terminate(signum, frame):

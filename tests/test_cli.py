@@ -325,7 +325,6 @@ def test_a_task_option_written_as_a_flag_gets_a_hint(argv, hint, capsys):
 @pytest.mark.parametrize("argv, message", [
     (["run", "arm_rech"], "unknown task 'arm_rech'; did you mean 'arm_reach'? known: arm_reach"),
     (["run", "arm_reach", "--opt", "feild_gain=3"], "did you mean 'field_gain'? its options: direction"),
-    (["sweep", "arm_reach", "--grid", "field_gian=0,5"], "did you mean 'field_gain'?"),
     (["reproduce", "todorov2002-sim88"], "did you mean 'todorov2002-sim8'? known:"),
 ])
 def test_unknown_names_get_did_you_mean(argv, message, capsys):

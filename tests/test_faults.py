@@ -85,6 +85,16 @@ def test_two_earlier_result_folders_are_not_one_result_folder(tmp_path, capsys, 
     assert (nest / "a" / "metrics.json").read_text() == "run a" and (nest / "b" / "metrics.json").read_text() == "run b"
 
 
+def test_a_large_foreign_folder_is_refused_without_walking_all_of_it(tmp_path):
+    out = tmp_path / "photos"
+    out.mkdir()
+    for i in range(1500):
+        (out / f"IMG_{i:04d}.jpg").write_bytes(b"x")
+    with pytest.raises(ValueError, match=r"\(first: IMG_0000.jpg, and 999\+ more\)"):
+        results.check_output_folder(out)
+    assert len(list(out.iterdir())) == 1500
+
+
 def test_a_result_file_changed_since_is_the_users(tmp_path, capsys, no_simulation):
     out = _earlier_results(tmp_path / "out")
     (out / "metrics.json").write_text("earlier, with my notes")
@@ -169,7 +179,8 @@ def test_a_video_named_through_a_link_to_the_folder_is_staged_inside(tmp_path):
 
 # --- half-written results: signals and kills ------------------------------------------------
 _SLOW_REPRODUCE = """
-import sys, time
+import signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)  # also where the test runner ignores SIGINT
 from mjofc.scripts.cli import main
 from mjofc.tasks import reproductions
 
@@ -212,7 +223,8 @@ def test_a_signal_removes_the_staging_folder_and_keeps_earlier_results(tmp_path,
 
 
 _SLOW_RUN = """
-import sys, time
+import signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)  # also where the test runner ignores SIGINT
 from mjofc.scripts.cli import main
 from mjofc.tasks.runs import task_run
 

@@ -216,3 +216,107 @@ def test_a_gate_that_destabilizes_the_loop_is_named(li_arm):
     # a short gate is harmless
     tr = simulate_sde(shaky, [0.1], 1.0, 4, np.random.default_rng(0), dt=1e-3, gates=[(0, 0.2, 0.25)])
     assert np.isfinite(tr.x).all()
+
+
+# --- the solver never accepts silently -------------------------------------------------------------
+
+def _base_plant(**over):
+    A = np.array([[0.0, 1.0], [-1.0, -0.5]])
+    kw = dict(A=A, B=np.array([[0.0], [1.0]]), Q=np.diag([1.0, 0.1]), R=0.1 * np.eye(1), U=0.5 * np.eye(2),
+              C=[np.eye(2)], D=[0.1 * np.eye(2)], G=0.2 * np.eye(2))
+    return {**kw, **over}
+
+
+def test_converged_means_the_gains_converged_not_just_the_cost():
+    """Regression: ten iterations with a flat cost counted as converged while the gains still
+    moved. With a loose cost tolerance and a tight gain tolerance, the returned gains must be a
+    fixed point of the stationarity conditions to gain_tol (scalar gains: the cost metric is the
+    plain relative change)."""
+    A, B = np.array([[0.0]]), np.array([[1.0]])
+    pol = solve_infinite_horizon(A, B, np.eye(1), 0.01 * np.eye(1), 0.1 * np.eye(1), C=[np.eye(1)],
+                                 D=[0.1 * np.eye(1)], tau=[None], Y=np.eye(1), G=0.1 * np.eye(1),
+                                 tol=1e-3, gain_tol=1e-9)
+    from mjofc.controllers.infinite_horizon import _gains
+    K_d, L_d = _gains(pol._system(), pol.P, pol.S, pol.R)
+    assert abs(L_d[0, 0] - pol.L[0, 0]) <= 1e-9 * abs(pol.L[0, 0])
+    assert abs(K_d[0, 0] - pol.K[0, 0]) <= 1e-9 * abs(pol.K[0, 0])
+
+
+def test_mean_square_radius_converges_where_power_iteration_oscillates():
+    """Regression: after ``iters`` power steps the last ratio was returned unconverged. Here the
+    operator X ↦ -𝓛_Ā⁻¹(M X M') has the eigenvalues ±c²/√8 (Ā = diag(-1, -2), M = c·[[0, 1],
+    [1, 0]] swaps X11 and X22), so the norm ratio alternates forever; ρ = c²/√8 exactly."""
+    c2 = np.sqrt(8) * 0.5
+    Abar = np.diag([-1.0, -2.0])
+    M = np.sqrt(c2) * np.array([[0.0, 1.0], [1.0, 0.0]])
+    assert mean_square_radius(Abar, [M]) == pytest.approx(0.5, rel=1e-9)
+
+
+def test_no_step_that_raises_the_cost_is_accepted(monkeypatch):
+    """Regression: a step that still raised the cost after ten halvings was accepted. The costs of
+    the accepted iterates (the steady states the next gain update starts from) never rise."""
+    from mjofc.controllers.infinite_horizon import solver
+    costs, accepted = {}, []
+    real_ss, real_gains = solver.steady_state, solver._gains
+
+    def ss(*a, **k):
+        out = real_ss(*a, **k)
+        costs[id(out[0])] = (out[0], out[2])
+        return out
+
+    def gains(sys, P, S, R, *a, **k):
+        accepted.append(costs[id(P)][1])
+        return real_gains(sys, P, S, R, *a, **k)
+
+    monkeypatch.setattr(solver, "steady_state", ss)
+    monkeypatch.setattr(solver, "_gains", gains)
+    A, B, Q, R, U, kw = single_joint()
+    pol = solve_infinite_horizon(A, B, Q, R, U, **kw)
+    assert len(accepted) > 5
+    assert all(b <= a for a, b in zip(accepted, accepted[1:])), np.diff(accepted).max()
+    assert pol.cost <= accepted[-1]
+
+
+def test_minimum_norm_gains_are_reported(li_arm):
+    """Where the pseudo-inverses leave a direction at minimum norm (L along directions of x̂* that
+    ⟨x̂*x̂*'⟩ never visits, K along error directions the cost does not weigh), the result names
+    those directions, and the gains are zero along them."""
+    pol, _ = li_arm
+    N = pol.A_star.shape[0]
+    assert pol.L_free.shape[1] == N and pol.K_free.shape[1] == N
+    assert pol.K_free.shape[0] >= 1
+    M = pol.P[:N, :N] - pol.P[:N, N:] - pol.P[N:, :N] + pol.P[N:, N:]
+    for v in pol.L_free:
+        assert v @ M @ v <= 1e-12 * np.linalg.eigvalsh(M).max()
+    assert np.abs(pol.L @ pol.L_free.T).max() <= 1e-9 * np.abs(pol.L).max()
+    assert np.abs(pol.K_free @ pol.K).max() <= 1e-9 * np.abs(pol.K).max()
+    # a well-posed problem leaves nothing free
+    full = solve_infinite_horizon(**_base_plant(tau=[None]))
+    assert full.L_free.shape == (0, 2) and full.K_free.shape == (0, 2)
+
+
+def test_nothing_penalized_on_a_stable_plant_is_no_control():
+    """Regression: Q = U = 0 on a stable plant raised NotMeanSquareStable (1e-12 solved). With
+    nothing but effort in the cost the optimum is u = 0 (L = 0, J = 0); K does not enter the cost,
+    so it is left at minimum norm (0) and reported free in every direction."""
+    pol = solve_infinite_horizon(**_base_plant(Q=np.zeros((2, 2)), U=np.zeros((2, 2))))
+    assert pol.cost == 0 and not pol.L.any() and not pol.K.any()
+    assert pol.K_free.shape == (2, 2) and pol.L_free.shape == (2, 2)
+    tiny = solve_infinite_horizon(**_base_plant(Q=1e-12 * np.eye(2), U=1e-12 * np.eye(2)))
+    assert 0 < tiny.cost < 1e-11 and np.abs(tiny.L).max() < 1e-4
+
+
+def test_a_delay_too_long_to_resolve_is_named():
+    """Regression: τ = 1e9 s was reported as 'mean-square radius inf'; the true reason is that
+    the delay's pole -1/τ is within rounding of the imaginary axis."""
+    with pytest.raises(ValueError, match=r"tau\[0\] = 1e\+09 s") as info:
+        solve_infinite_horizon(**_base_plant(tau=[1e9]))
+    assert "radius inf" not in str(info.value)
+
+
+def test_a_cost_scale_beyond_double_precision_is_not_called_unstabilizable():
+    """Regression: Q·1e150 was reported as 'the plant may be unstabilizable'; the plant is
+    stabilizable and detectable, and the message says the weights are out of range."""
+    with pytest.raises(ValueError, match=r"stabilizable and .*detectable") as info:
+        solve_infinite_horizon(**_base_plant(Q=1e150 * np.diag([1.0, 0.1])))
+    assert "unstabilizable" not in str(info.value) and "1e+151" in str(info.value)

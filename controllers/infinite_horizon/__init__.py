@@ -16,6 +16,7 @@ Modules::
     system       the starred system, eqs 2.1–2.6 (augment)
     operators    the extended closed loop (A.2), the generalized Lyapunov equations 2.12–2.13
                  on the Kronecker operator, the cost A.4–A.5 and the mean-square stability test
+    start        the additive-noise (Riccati) start of the iteration and the diagnoses of its failure
     solver       the optimal stationary K and L (2.10–2.11 re-derived from A.10), the result type
     simulation   Euler–Maruyama trials of eqs 2.5–2.8, the expected path, gates and target jumps
 """
@@ -29,7 +30,8 @@ from .system import augment
 # the internals the tests check the derivation with, and the module constants
 from .operators import _bars  # noqa: F401
 from .simulation import DIVERGED  # noqa: F401
-from .solver import START_SCALES, _gains  # noqa: F401
+from .solver import _gains  # noqa: F401
+from .start import START_SCALES  # noqa: F401
 
 __all__ = ["InfiniteHorizonPolicy", "solve_infinite_horizon", "augment", "lyapunov_operator",
            "generalized_lyapunov", "mean_square_radius", "steady_state", "NotMeanSquareStable",

@@ -98,12 +98,8 @@ def _sym_index(d: int):
 def _solve_symmetric(Kop: np.ndarray, Q: np.ndarray) -> np.ndarray:
     """The symmetric X with 𝓚 vec(X) + vec(Q) = 0, on the d(d+1)/2 unknowns of its lower triangle."""
     d = Q.shape[0]
-    i, j, lower, upper = _sym_index(d)
-    off = i != j
-    rows = Kop[lower]
-    Ksym = rows[:, lower].copy()            # the lower-triangle equations ...
-    Ksym[:, off] += rows[:, upper[off]]     # ... with X_ji = X_ij folded into the columns
-    x = np.linalg.solve(Ksym, -Q.reshape(-1, order="F")[lower])
+    i, j, lower, _ = _sym_index(d)
+    x = np.linalg.solve(_fold(Kop, d), -Q.reshape(-1, order="F")[lower])
     X = np.zeros((d, d))
     X[i, j] = x
     X[j, i] = x
@@ -129,7 +125,11 @@ def mean_square_radius(Abar, mult, *, iters: int = 300, tol: float = 1e-10) -> f
     For Ā Hurwitz, 𝓚 = 𝓛_Ā + Π with Π(X) = Σ M X M' positive; 𝓚 is Hurwitz iff the spectral
     radius ρ of X ↦ -𝓛_Ā⁻¹(Π(X)) is below 1 (positive-operator theory, e.g. Damm 2004). ρ comes
     from power iteration on PSD matrices, each step one Bartels–Stewart solve, so no (2N)² × (2N)²
-    eigenproblem is needed. Returns inf when Ā itself is not Hurwitz.
+    eigenproblem is needed; it stops when two successive ratios agree to ``tol``. Where they do
+    not within ``iters`` steps (another eigenvalue of modulus close to ρ, e.g. -ρ, keeps the ratio
+    from settling), ρ is computed exactly as the largest eigenvalue modulus of the operator on the
+    d(d+1)/2 symmetric unknowns (:func:`_radius_exact`). Returns inf when Ā itself is not
+    Hurwitz. Raises ``RuntimeError`` when neither route gives ρ.
     """
     if np.linalg.eigvals(Abar).real.max() >= 0:
         return float("inf")
@@ -149,7 +149,37 @@ def mean_square_radius(Abar, mult, *, iters: int = 300, tol: float = 1e-10) -> f
         if abs(new - rho) < tol * max(new, 1e-300):
             return new
         rho = new
-    return rho
+    return _radius_exact(Abar, mult, iters)
+
+
+EXACT_RADIUS_MAX = 5000   # symmetric unknowns d(d+1)/2 up to which the exact eigenproblem is solved
+
+
+def _fold(Kop: np.ndarray, d: int) -> np.ndarray:
+    """The operator vec(X) ↦ Kop vec(X) restricted to symmetric X, on vech coordinates."""
+    i, j, lower, upper = _sym_index(d)
+    off = i != j
+    rows = Kop[lower]
+    out = rows[:, lower].copy()             # the lower-triangle equations ...
+    out[:, off] += rows[:, upper[off]]      # ... with X_ji = X_ij folded into the columns
+    return out
+
+
+def _radius_exact(Abar, mult, iters: int) -> float:
+    """ρ(-𝓛_Ā⁻¹ Π) from the eigenvalues of the dense operator on symmetric matrices."""
+    d = Abar.shape[0]
+    if d * (d + 1) // 2 > EXACT_RADIUS_MAX:
+        raise RuntimeError(f"mean_square_radius: power iteration did not converge in {iters} steps and the "
+                           f"exact operator ({d * (d + 1) // 2} symmetric unknowns) is too large to decompose")
+    I = np.eye(d)
+    Lop = _fold(np.kron(I, Abar) + np.kron(Abar, I), d)
+    Pi = _fold(sum(np.kron(M, M) for M in mult), d)
+    try:
+        T = -np.linalg.solve(Lop, Pi)
+        return float(np.abs(np.linalg.eigvals(T)).max())
+    except np.linalg.LinAlgError as exc:
+        raise RuntimeError(f"mean_square_radius: power iteration did not converge in {iters} steps and the "
+                           f"exact eigenproblem failed ({exc})") from None
 
 
 def steady_state(sys, K, L, V_blocks, *, check: str = "fast"):
@@ -157,18 +187,24 @@ def steady_state(sys, K, L, V_blocks, *, check: str = "fast"):
 
     ``check="full"``: λ is the mean-square radius (:func:`mean_square_radius`; the exact
     mean-square stability test) and λ >= 1 raises :class:`NotMeanSquareStable`; ``"fast"`` (inside the
-    iteration) refuses a P that is not positive semi-definite or a non-positive cost, which a
-    non-stable loop produces (λ = nan then).
+    iteration) refuses a P that is not positive semi-definite or a non-positive cost (a zero cost
+    only where V = 0), which a non-stable loop produces (λ = nan then).
     """
     Abar, mult, GGbar = _bars(sys, K, L)
     lam = float("nan")
     if check == "full":
         lam = mean_square_radius(Abar, mult)
+        if lam == float("inf"):
+            pole = np.linalg.eigvals(Abar)
+            pole = pole[np.argmax(pole.real)]
+            raise NotMeanSquareStable(
+                f"the closed loop is not stable even without its noise: Ā (eq A.2) has the eigenvalue "
+                f"{pole:.3g} with real part >= 0")
         if lam >= 1:
             raise NotMeanSquareStable(
                 f"the closed loop is not mean-square stable (mean-square radius {lam:.3g} >= 1: the "
-                "generalized Lyapunov operator, noise terms included, is not Hurwitz); the plant may "
-                "not be stabilizable or detectable with this noise, or the multiplicative noise is too large")
+                "generalized Lyapunov operator, noise terms included, is not Hurwitz although Ā is): the "
+                "multiplicative noise is too large for these gains")
     try:
         Kop = lyapunov_operator(Abar, mult)   # one operator for eq 2.13 and its adjoint, eq 2.12
         P = _solve_symmetric(Kop, GGbar)
@@ -178,6 +214,7 @@ def steady_state(sys, K, L, V_blocks, *, check: str = "fast"):
         raise NotMeanSquareStable("the generalized Lyapunov equation has no solution for these gains") from None
     cost = float(np.trace(V @ P))
     scale = max(np.abs(P).max(), 1e-300)
-    if not np.isfinite(cost) or cost <= 0 or np.linalg.eigvalsh(P).min() < -1e-8 * scale:
+    if (not np.isfinite(cost) or cost < 0 or (cost == 0 and V.any())
+            or np.linalg.eigvalsh(P).min() < -1e-8 * scale):
         raise NotMeanSquareStable("the gains give no positive semi-definite steady state (not mean-square stable)")
     return P, S, cost, lam

@@ -28,13 +28,28 @@ error-block multiplier that the control-dependent noise of the estimate error fe
 solver uses the general forms above, which need neither assumption; the tests check that no
 small perturbation of K or L lowers the exact cost.
 
-Iteration: start from the LQR/Kalman gains of scipy's continuous Riccati solver — scaled back
-by powers of 2 when the multiplicative noise makes them mean-square unstable
-(:func:`_stable_start`; high LQR gains amplify control-dependent noise, while the optimum, which
-accounts for it, is stable) — then alternate (P, S) → (L, K) until the relative change of both
-gains is below ``tol``; the step is damped (halved) whenever a new pair is not mean-square
-stable or raises the cost. The mean-square radius is checked for the initial and the final
-gains.
+Iteration: start from the LQR/Kalman gains of the additive-noise problem (:mod:`.start`),
+scaled back by powers of 2 when the multiplicative noise makes them mean-square unstable (high
+LQR gains amplify control-dependent noise, while the optimum, which accounts for it, is
+stable), then alternate (P, S) → (L, K). The update (L_new - L, K_new - K) is a descent
+direction: ∂J/∂L = 2 R̃ (L - L_new) M and ∂J/∂K = 2 S22 (K - K_new) W, with R̃ = R + Σ_j
+Y_j*'(S11 + S12 + S21 + S22) Y_j*. A step along it is halved until the cost does not rise (a step
+that raises J is never taken). Gain changes are measured in the metric of these gradients,
+‖ΔL‖² = tr(R̃ ΔL M ΔL') and ‖ΔK‖² = tr(S22 ΔK W ΔK'), relative to the gains' own: the change of
+the command u = -L x̂* and of the cost-weighted correction K dν that the gains produce, so that
+δJ/J ~ δ² (hence the default gain_tol = √tol). Raw gain entries along combinations of the
+estimate that (nearly) never vary move without changing the cost; the metric does not count
+them, and the pseudo-inverses hold them at minimum norm where they are not determined at all:
+
+* L = Λ M⁺ keeps L v = 0 for the directions v of x̂* that ⟨x̂*x̂*'⟩ = M does not reach (singular
+  values below 1e-15 of the largest, numpy's cutoff), returned as ``policy.L_free``;
+* K = S22⁺ T W⁻¹ keeps w'K = 0 for the directions w of the estimation error that the cost
+  weighs less than ``tol`` × the most weighted (eigenvalues of S22; e.g. the delayed copies of
+  a state that no modality observes, eq 2.3), returned as ``policy.K_free``. Along them the
+  stationarity condition S22 K W = T only gives a ratio of two vanishing numbers, and the
+  partial update in K is not a useful step.
+
+The mean-square radius is checked for the initial and the final gains.
 """
 
 from __future__ import annotations
@@ -42,11 +57,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from .._checks import as_array, check_psd, check_shape, positive_float, positive_int
 from .._threads import one_blas_thread
 from .operators import NotMeanSquareStable, _cost_matrix, steady_state
+from .start import riccati_start, slow_delay, stable_start
 from .system import augment
 
 __all__ = ["InfiniteHorizonPolicy", "solve_infinite_horizon"]
@@ -59,7 +74,13 @@ class InfiniteHorizonPolicy:
     K (N, Σp) with columns grouped by modality, L (m, N), cost (steady-state J, eq 2.9), P and
     S (2N × 2N), the augmented matrices A_star, B_star, C_star, D_star, and the noise stacks
     F_star (nF, N, N), Y_star (nY, N, m), Z_star (f, Σp, N) (each modality's rows only),
-    G_star (N, k); modality column slices ``columns``; ``iterations``.
+    G_star (N, k); modality column slices ``columns``; ``iterations``. ``L_free`` (k_L, N) and
+    ``K_free`` (k_K, N): orthonormal rows spanning the directions along which the solver *chose*
+    the gains (minimum norm, L v = 0 and w'K = 0) because the cost does not determine them — the
+    directions v of x̂* that ⟨x̂*x̂*'⟩ never reaches and the directions w of the estimation error
+    that the cost does not weigh (module :mod:`.solver`); (0, N) when the gains are determined.
+    The closed-loop response to a perturbation that puts x̂* along v (or e* along w) depends on
+    this choice, not on the optimization.
     """
 
     K: np.ndarray
@@ -81,6 +102,8 @@ class InfiniteHorizonPolicy:
     columns: tuple
     iterations: int
     n: int
+    L_free: np.ndarray
+    K_free: np.ndarray
 
     @property
     def K_by_modality(self) -> list[np.ndarray]:
@@ -129,8 +152,32 @@ class InfiniteHorizonPolicy:
                     columns=self.columns, N=self.A_star.shape[0], n=self.n, m=self.B_star.shape[1])
 
 
-def _gains(sys, P, S, R):
-    """The stationarity conditions of J_a in L and K (module docstring)."""
+def _pinv(A: np.ndarray, rcond: float):
+    """A⁺ with singular values at or below rcond × the largest dropped (numpy's pinv, step by
+    step), and the dropped directions (orthonormal rows)."""
+    u, sv, vt = np.linalg.svd(A, full_matrices=False)
+    large = sv > rcond * sv.max(initial=0.0)
+    inv = np.divide(1, sv, where=large, out=sv.copy())
+    inv[~large] = 0
+    return vt.T @ (inv[:, None] * u.T), vt[~large]
+
+
+@dataclass(frozen=True)
+class _Update:
+    K: np.ndarray
+    L: np.ndarray
+    R_tilde: np.ndarray
+    M: np.ndarray
+    W: np.ndarray
+    S22: np.ndarray
+    L_free: np.ndarray
+    K_free: np.ndarray
+
+
+def _gains(sys, P, S, R, rcond: float = 1e-10, full: bool = False):
+    """The stationarity conditions of J_a in L and K (module docstring): (K, L), or with ``full``
+    the update with the metric matrices and the minimum-norm directions. ``rcond``: the relative
+    weight below which a direction of S22 counts as unweighted (the solver passes ``tol``)."""
     N = sys["N"]
     Bs, Cs, Ds = sys["B_star"], sys["C_star"], sys["D_star"]
     P11, P12, P21, P22 = P[:N, :N], P[:N, N:], P[N:, :N], P[N:, N:]
@@ -141,56 +188,61 @@ def _gains(sys, P, S, R):
     for Yj in sys["Y_star"]:
         lhs = lhs + Yj.T @ Ssum @ Yj
     rhs = Bs.T @ (S11 @ (P11 - P12) + S12 @ (P21 - P22))
-    L = np.linalg.solve(lhs, rhs) @ np.linalg.pinv(M)
+    Minv, L_free = _pinv(M, 1e-15)
+    L = np.linalg.solve(lhs, rhs) @ Minv
     W = Ds @ Ds.T
     for Zs in sys["Z_star"]:
         W = W + Zs @ P11 @ Zs.T
     T = (S21 @ P12 + S22 @ P22) @ Cs.T
-    K = np.linalg.lstsq(S22, T, rcond=None)[0] @ np.linalg.pinv(W)
-    return K, L
+    S22inv, K_free = _pinv(S22, rcond)
+    K = S22inv @ T @ np.linalg.pinv(W)
+    if not full:
+        return K, L
+    return _Update(K, L, lhs, M, W, S22, L_free, K_free)
 
 
-START_SCALES = tuple(2.0 ** -k for k in range(13))   # L, then K and L, scaled by 1 … 1/4096
+def _change(old, new, left, right) -> float:
+    """The relative change ‖new - old‖ in the metric tr(left Δ right Δ')."""
+    d = new - old
+    num = float(np.trace(left @ d @ right @ d.T))
+    den = max(float(np.trace(left @ old @ right @ old.T)), float(np.trace(left @ new @ right @ new.T)))
+    return float(np.sqrt(max(num, 0.0) / den)) if den > 0 else (0.0 if num <= 0 else float("inf"))
 
 
-def _stable_start(sys, K, L, V_blocks):
-    """A mean-square-stable start for the iteration: the additive-noise LQR/Kalman gains, or,
-    when the multiplicative noise (Y, Z, F) makes them unstable (high gains amplify
-    control-dependent noise), the same gains scaled down — L alone first, then K and L
-    together. Raises :class:`NotMeanSquareStable` when no scale in :data:`START_SCALES` gives a
-    mean-square-stable loop (then no nearby gain is stable either: the noise is too large)."""
-    last = None
-    for scale_K in (False, True):
-        for s in START_SCALES:
-            Ks, Ls = (s * K if scale_K else K), s * L
-            try:
-                return Ks, Ls, steady_state(sys, Ks, Ls, V_blocks, check="full")
-            except NotMeanSquareStable as exc:
-                last = exc
-    raise NotMeanSquareStable(
-        f"no mean-square-stable start: the LQR/Kalman gains scaled by 1 … 1/{int(1 / START_SCALES[-1])} all give "
-        f"a loop that is not mean-square stable ({last}); lower the multiplicative noise (Y, Z, F) or raise R") from None
+def _update_change(g: _Update, K, L) -> float:
+    """max(relative ΔK, relative ΔL) of the update ``g`` from (K, L), in the cost's metric."""
+    dK = _change(K, g.K, g.S22, g.W)
+    dL = _change(L.T, g.L.T, g.M, g.R_tilde)   # tr(R̃ ΔL M ΔL') = tr(M ΔL' R̃ ΔL)
+    return max(dK, dL)
+
+
+HALVINGS = 30   # a step along the update is halved at most this often (to 2^-30) before giving up
 
 
 def solve_infinite_horizon(A, B, Q, R, U, *, C, D, Z=None, tau=None, F=None, Y=None, G=None,
-                           tol: float = 1e-10, gain_tol: float = 1e-6,
+                           tol: float = 1e-10, gain_tol: float = 1e-5,
                            max_iter: int = 500) -> InfiniteHorizonPolicy:
     """Optimal stationary K and L of Li et al. 2018 (eqs 2.10–2.13, derived in the module doc).
 
     A (n, n), B (n, m), Q, U (n, n) PSD, R (m, m) PD; per modality s: C[s] (p_s, n), D[s]
     (p_s, k_s), Z[s] (p_s, n) or None, tau[s] seconds or None (no delay; a single tau applies to
-    every modality); F: n×n or a sequence
-    of them, Y: n×m or a sequence (one scalar Wiener process each), G: n×k.
-    Converged when, over one iteration, the relative change of the cost J is below ``tol`` and
-    that of both L and K below ``gain_tol``: the cost is flat along directions of L that act on
-    nearly collinear estimates (x̂ and its low-passed copies x̂_s), so gains are determined far
-    less sharply than J (as in any stationary-point problem, δJ ~ δgain²); along combinations of
-    the estimate that never vary (a singular ⟨x̂*x̂*'⟩) they are not determined at all, so ten
-    consecutive iterations with a cost change below ``tol`` also count as converged. Raises
-    :class:`NotMeanSquareStable` (a ValueError) for a closed loop that is not mean-square stable,
-    ``ValueError`` for bad shapes and for a system whose Riccati start does not exist (not
-    stabilizable or not detectable) and for max_iter < 1 or tol, gain_tol not > 0, ``TypeError``
-    for arguments of the wrong kind, ``RuntimeError`` when ``max_iter`` is reached.
+    every modality); F: n×n or a sequence of them, Y: n×m or a sequence (one scalar Wiener
+    process each), G: n×k.
+
+    Converged when the stationarity update would change both L and K by less than ``gain_tol``
+    (relative, in the cost's metric: module docstring) and the step along it lowers J by less
+    than ``tol`` (relative). No other rule counts as converged, and no step that raises J is
+    taken. With Q = U = 0 on a plant that is mean-square stable without control, the optimum is
+    u = 0 (L = 0, J = 0) and K does not enter the cost: it is returned as 0 with every direction
+    in ``K_free`` (and ``L_free``). Directions in which the gains are not determined are
+    reported in ``policy.L_free`` and ``policy.K_free``.
+
+    Raises :class:`NotMeanSquareStable` (a ValueError) for a closed loop that is not mean-square
+    stable, ``ValueError`` for bad shapes, for a system whose Riccati start does not exist
+    (naming the mode that is not stabilizable or not detectable, or the weights' range), for a
+    delay τ_s too long to resolve, and for max_iter < 1 or tol, gain_tol not > 0, ``TypeError``
+    for arguments of the wrong kind, ``RuntimeError`` when ``max_iter`` is reached or no step
+    lowers the cost while the gains are not converged.
     """
     max_iter = positive_int("max_iter", max_iter)
     tol = positive_float("tol", tol, "the relative cost change that counts as converged")
@@ -216,52 +268,72 @@ def _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter):
     Qs[:n, :n] = Q
     Us = np.zeros((N, N))
     Us[:n, :n] = U
-    I = np.eye(N)
     V_blocks = _cost_matrix(Qs, Us, R)
 
-    As, Bs, Cs, Ds, Gs = sys["A_star"], sys["B_star"], sys["C_star"], sys["D_star"], sys["G_star"]
-    # start: the LQR and Kalman gains of the additive-noise problem (Riccati)
-    eps_reg = 1e-12 * max(1.0, np.abs(Qs).max())
+    def policy(K, L, P, S, cost, it, L_free, K_free):
+        return InfiniteHorizonPolicy(
+            K=K, L=L, cost=cost, P=P, S=S, A_star=sys["A_star"], B_star=sys["B_star"], C_star=sys["C_star"],
+            D_star=sys["D_star"], F_star=sys["F_star"], Y_star=sys["Y_star"], Z_star=sys["Z_star"],
+            G_star=sys["G_star"], Q_star=Qs, U_star=Us, R=R, columns=sys["columns"], iterations=it, n=n,
+            L_free=L_free, K_free=K_free)
+
+    if not Q.any() and not U.any():
+        K0, L0 = np.zeros((N, sys["C_star"].shape[0])), np.zeros((m, N))
+        try:   # J = <u'Ru> >= 0, and u = 0 gives J = 0 where the uncontrolled loop is mean-square stable
+            P, S, cost, _ = steady_state(sys, K0, L0, V_blocks, check="full")
+        except NotMeanSquareStable:
+            pass   # control is needed to stabilize: the iteration finds the cheapest
+        else:      # x̂* never moves with K = 0, so neither gain is determined
+            return policy(K0, L0, P, S, cost, 0, np.eye(N), np.eye(N))
     try:
-        X = scipy.linalg.solve_continuous_are(As, Bs, Qs + eps_reg * I, R)
-        Wn = Gs @ Gs.T + eps_reg * I
-        Vn = Ds @ Ds.T
-        if np.linalg.matrix_rank(Vn) < Vn.shape[0]:
-            raise ValueError(f"D* D*' is singular (rank {np.linalg.matrix_rank(Vn)} < {Vn.shape[0]}): every "
-                             "sensed value needs additive sensor noise")
-        Pk = scipy.linalg.solve_continuous_are(As.T, Cs.T, Wn, Vn)
-    except (np.linalg.LinAlgError, ValueError) as exc:
-        raise ValueError(f"no stabilizing Riccati solution to start from ({exc}); the plant may be "
-                         "unstabilizable from B or undetectable from C") from None
-    L = np.linalg.solve(R, Bs.T @ X)
-    K = Pk @ Cs.T @ np.linalg.inv(Vn)
-    K, L, (P, S, cost, _) = _stable_start(sys, K, L, V_blocks)
-    it, flat = 0, 0
+        K, L = riccati_start(sys, Qs, R)
+        K, L, P, S, cost, it = _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter)
+        P, S, cost, _ = steady_state(sys, K, L, V_blocks, check="full")   # the final, full test
+    except (ValueError, RuntimeError) as exc:
+        slow = slow_delay(sys, tau)
+        if slow is None:
+            raise
+        s, t = slow
+        raise ValueError(
+            f"tau[{s}] = {t:.0e} s is too long to resolve: the delay's pole -1/τ = {-1 / t:.1e}/s is within √eps "
+            f"of 0 on the scale of A* ({np.linalg.norm(sys['A_star'], 2):.3g}/s), so the steady state of eq 2.3 "
+            "and the mean-square stability test cannot be computed in double precision (the solver failed: "
+            f"{exc}); use a shorter τ, or None for a modality whose delay does not matter") from None
+    g = _gains(sys, P, S, R, tol, full=True)
+    return policy(K, L, P, S, cost, it, g.L_free, g.K_free)
+
+
+def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter):
+    """The damped (P, S) → (L, K) iteration from a start (K, L); see the module docstring."""
+    K, L, (P, S, cost, _) = stable_start(sys, K, L, V_blocks)
+    dJ = change = float("inf")
     for it in range(1, max_iter + 1):
-        K_new, L_new = _gains(sys, P, S, R)
-        step = 1.0
-        while True:
-            Kc, Lc = K + step * (K_new - K), L + step * (L_new - L)
+        g = _gains(sys, P, S, R, tol, full=True)
+        change = _update_change(g, K, L)
+        dK, dL = g.K - K, g.L - L
+        step, found = 1.0, False
+        for _ in range(HALVINGS + 1):
+            Kc, Lc = K + step * dK, L + step * dL
             try:
                 Pc, Sc, cc, _ = steady_state(sys, Kc, Lc, V_blocks)
-                if cc <= cost * (1 + 1e-12) or step < 1e-3:
-                    break
+                found = cc <= cost
             except NotMeanSquareStable:
-                if step < 1e-3:
-                    raise
+                pass
+            if found or change < gain_tol:   # a converged update is not searched below step 1
+                break
             step /= 2
-        dK = np.linalg.norm(Kc - K) / max(np.linalg.norm(Kc), 1e-300)
-        dL = np.linalg.norm(Lc - L) / max(np.linalg.norm(Lc), 1e-300)
-        dJ = abs(cc - cost) / cc
-        K, L, P, S, cost = Kc, Lc, Pc, Sc, cc
-        flat = flat + 1 if dJ < tol else 0
-        if (dJ < tol and max(dK, dL) < gain_tol) or flat >= 10:
-            P, S, cost, _ = steady_state(sys, K, L, V_blocks, check="full")  # the final, full test
-            break
-    else:
-        raise RuntimeError(f"solve_infinite_horizon did not converge in max_iter={max_iter} iterations "
-                           f"(last relative changes: cost {dJ:.3g}, gains {max(dK, dL):.3g}); raise max_iter or loosen tol")
-    return InfiniteHorizonPolicy(
-        K=K, L=L, cost=cost, P=P, S=S, A_star=As, B_star=Bs, C_star=Cs, D_star=Ds, F_star=sys["F_star"],
-        Y_star=sys["Y_star"], Z_star=sys["Z_star"], G_star=Gs, Q_star=Qs, U_star=Us, R=R,
-        columns=sys["columns"], iterations=it, n=n)
+        if found:
+            dJ = (cost - cc) / cost
+            K, L, P, S, cost = Kc, Lc, Pc, Sc, cc
+        elif change >= gain_tol:
+            raise RuntimeError(
+                f"solve_infinite_horizon: no step along the stationarity update lowers the cost (J = {cost:.6g}; "
+                f"steps 1 … 2^-{HALVINGS} tried at iteration {it}) while it would still change the gains by "
+                f"{change:.3g} > gain_tol = {gain_tol:g}: the gains are not determined to gain_tol at this "
+                "precision; raise gain_tol")
+        else:
+            dJ = 0.0
+        if change < gain_tol and dJ < tol:
+            return K, L, P, S, cost, it
+    raise RuntimeError(f"solve_infinite_horizon did not converge in max_iter={max_iter} iterations (last relative "
+                       f"changes: cost {dJ:.3g}, gains {change:.3g}); raise max_iter or loosen tol, gain_tol")

@@ -73,10 +73,11 @@ def _files(folder: Path, prefix: str = ""):
             yield rel, e
 
 
-def foreign_entries(folder) -> list[str]:
+def foreign_entries(folder, limit: int | None = None) -> list[str]:
     """What in ``folder`` its manifest does not account for, sorted (empty: the folder is mjofc's
-    and may be replaced). A file not listed, listed with another size ("changed since mjofc
-    wrote it"), a link or a special file counts; a listed file that is gone does not."""
+    and may be replaced); the first ``limit`` of them when given (a large folder is not walked
+    to its end). A file not listed, listed with another size ("changed since mjofc wrote it"), a
+    link or a special file counts; a listed file that is gone does not."""
     folder = Path(folder)
     man = _read_manifest(folder)
     listed = man["files"] if man else {}
@@ -90,11 +91,17 @@ def foreign_entries(folder) -> list[str]:
             bad.append(rel)
         elif listed[rel] != e.stat(follow_symlinks=False).st_size:
             bad.append(f"{rel} (changed since mjofc wrote it)")
+        if limit is not None and len(bad) >= limit:
+            break
     return bad
 
 
+_SHOWN = 1000  # foreign files counted in a message (a large folder is not walked to its end)
+
+
 def _listing(items: list[str]) -> str:
-    return f"first: {items[0]}" + (f", and {len(items) - 1} more" if len(items) > 1 else "")
+    more = len(items) - 1
+    return f"first: {items[0]}" + (f", and {more}{'+' if len(items) >= _SHOWN else ''} more" if more else "")
 
 
 # --- destinations ---------------------------------------------------------------------------
@@ -148,7 +155,7 @@ def check_output_folder(out, outputs=(), *, label: str = "out") -> Path:
         if os.path.ismount(real):
             raise BadInput(f"{label} {str(out)!r} is a mount point, which cannot be replaced as a whole; give a "
                            "folder inside it (e.g. {}/NAME)".format(str(out).rstrip("/")))
-        foreign = foreign_entries(real)
+        foreign = foreign_entries(real, _SHOWN)
         if foreign:
             raise BadInput(f"{label} {str(out)!r} holds files that mjofc did not write there ({_listing(foreign)}); "
                            "the folder is replaced as a whole, so move them away or give another folder")
@@ -166,8 +173,8 @@ def _collection_foreign(folder: Path) -> list[str]:
         if e.is_dir(follow_symlinks=False):
             if _staging_mark(Path(e.path)) is not None:
                 continue  # a staging folder of ours: removed by the next run to its destination
-            inner = foreign_entries(e.path)
-            if inner and (_read_manifest(Path(e.path)) is not None or any(os.scandir(e.path))):
+            inner = foreign_entries(e.path, 1)
+            if inner:
                 bad.append(f"{e.name}/{inner[0]}")
         elif not e.is_file(follow_symlinks=False) or listed.get(e.name) != e.stat(follow_symlinks=False).st_size:
             bad.append(e.name)
@@ -350,7 +357,7 @@ class StagedFolder:
         """Put everything in place (see the class); returns ``out``."""
         with _signals_held():
             if self._real.is_dir():  # re-check: files may have been added while this ran
-                foreign = foreign_entries(self._real)
+                foreign = foreign_entries(self._real, _SHOWN)
                 if foreign:
                     raise BadInput(f"{self.label} {str(self.out)!r} now holds files that mjofc did not write "
                                    f"there ({_listing(foreign)}); nothing was replaced")

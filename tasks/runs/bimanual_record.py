@@ -91,8 +91,9 @@ def run_and_record(video, rerun, *, cursor: str = "one", direction: str = "right
             render_trials(exp.model, res.qpos, video, t=res.t, targets=targets, forces=forces,
                           ghosts=min(int(ghosts), T - 1), hand_sites=sites,
                           markers=hand_pos.mean(axis=2) if cursor == "one" else None,
-                          marker_label="cursor (mean of the hands)", force_label=f"field on the {PERTURBED_SITE}",
-                          caption=f"Diedrichsen 2007 pair: {cursor} cursor, field gain {gain:g} N s/m")
+                          marker_label="cursor (mean of the hands)",
+                          force_label=f"field on the {PERTURBED_SITE.replace('_', ' ')}",
+                          caption=f"Diedrichsen 2007 pair: {cursor} cursor, {direction} field {abs(gain):g} N·s/m")
             written.append(Path(video))
         if rerun is not None:
             from ..outputs.rerun_log import log_trials

@@ -131,14 +131,14 @@ def fig1(ctx):
     du = comp["desired"][3] - comp["optimal"][3]
     d_u, se_u = float(du.mean()), se_of_mean(du)
     metrics.update(task_error_var_difference_se=se_err, mean_abs_u_difference_se=se_u)
-    crit = f"exceeds 0 by more than {Z:g} standard errors over the {ctx.trials} trials (delta method, paired laws)"
+    crit = f"exceeds 0 by more than {Z:g} standard errors over the {ctx.trials} trials (delta method"
     claims = [
         paper("optimal law: the final distribution is elongated in the redundant direction (aspect ratio > 1)",
               exceeds(lo, se_lo),
               f"aspect ratio {metrics['optimal_aspect_ratio']:.3f}: log {lo:.3f} = {lo / se_lo:.0f} s.e.",
               quote="Applying the optimal control law to the (otherwise symmetric) stochastic system produces "
                     "a variability pattern elongated in the redundant dimension (Fig. 1, left).",
-              where="Fig. 1; main text", criterion=f"log aspect ratio {crit}"),
+              where="Fig. 1; main text", criterion=f"log aspect ratio {crit})"),
         check("desired-state law: the final distribution is symmetric (aspect ratio 1 within "
               f"{Z:g} s.e.; by construction: under u_i = X*/2 − a x_i the two coordinates are i.i.d.)",
               abs(ld) < Z * se_ld,
@@ -148,13 +148,13 @@ def fig1(ctx):
               f"(difference {d_err / se_err:.0f} s.e.)",
               quote="Comparing the two covariance ellipses (Fig. 1, middle) reveals that the optimal control law "
                     "achieved low task error by allowing variability in the redundant dimension.",
-              where="Fig. 1; main text", criterion=f"the task-error variance difference {crit}"),
+              where="Fig. 1; main text", criterion=f"the task-error variance difference {crit}, the laws paired)"),
         paper("optimal law uses smaller controls", exceeds(d_u, se_u),
               f"mean |u| {metrics['optimal_mean_abs_u']:.3f} < {metrics['desired_mean_abs_u']:.3f} "
               f"(difference {d_u / se_u:.0f} s.e.)",
               quote="Second, the optimal control signals are smaller than the control signals needed to "
                     "instantiate the best possible desired state (Fig. 1).",
-              where="Fig. 1; main text", criterion=f"the mean |u| difference {crit}"),
+              where="Fig. 1; main text", criterion=f"the mean |u| difference {crit}, the laws paired)"),
     ]
     return metrics, claims
 

@@ -22,6 +22,9 @@ Choices where the paper gives a figure but not its numbers (the constants below)
   variance = det of the 2×2 position covariance (exact moments), normalized to its peak in the
   window; correlation of the end-point coordinates with x(t), y(t), averaged over x and y
   (exact lagged covariances, checked against the Monte Carlo trials).
+* The other criteria: variance "accumulates after release" when end/release > 1 (the value the
+  data's 7.6 ± 2.2 was tested against); r ≈ 0.5 at the paper's printed precision (0.45–0.55);
+  "near 0" as nearer 0 than the optimal controller's 0.5 (|r| < 0.25). All are exact moments.
 """
 
 from __future__ import annotations
