@@ -174,7 +174,7 @@ class _Update:
     K_free: np.ndarray
 
 
-def _gains(sys, P, S, R, rcond: float = 1e-10, full: bool = False):
+def _gains(sys, P, S, R, rcond: float = 1e-10, full: bool = False, K0=None, L0=None):
     """The stationarity conditions of J_a in L and K (module docstring): (K, L), or with ``full``
     the update with the metric matrices and the minimum-norm directions. ``rcond``: the relative
     weight below which a direction of S22 counts as unweighted (the solver passes ``tol``)."""
@@ -189,13 +189,17 @@ def _gains(sys, P, S, R, rcond: float = 1e-10, full: bool = False):
         lhs = lhs + Yj.T @ Ssum @ Yj
     rhs = Bs.T @ (S11 @ (P11 - P12) + S12 @ (P21 - P22))
     Minv, L_free = _pinv(M, 1e-15)
-    L = np.linalg.solve(lhs, rhs) @ Minv
     W = Ds @ Ds.T
     for Zs in sys["Z_star"]:
         W = W + Zs @ P11 @ Zs.T
     T = (S21 @ P12 + S22 @ P22) @ Cs.T
     S22inv, K_free = _pinv(S22, rcond)
-    K = S22inv @ T @ np.linalg.pinv(W)
+    if K0 is None:
+        L = np.linalg.solve(lhs, rhs) @ Minv
+        K = S22inv @ T @ np.linalg.pinv(W)
+    else:   # the same update as a correction of (K0, L0): the directions left free keep their values
+        L = L0 + (np.linalg.solve(lhs, rhs) - L0 @ M) @ Minv
+        K = K0 + S22inv @ (T - S22 @ K0 @ W) @ np.linalg.pinv(W)
     if not full:
         return K, L
     return _Update(K, L, lhs, M, W, S22, L_free, K_free)
@@ -216,6 +220,8 @@ def _update_change(g: _Update, K, L) -> float:
     return max(dK, dL)
 
 
+import os
+EXTRAPOLATE = float(os.environ.get('EXTRAP', '1'))
 HALVINGS = 30   # a step along the update is halved at most this often (to 2^-30) before giving up
 
 
@@ -308,7 +314,7 @@ def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter):
     K, L, (P, S, cost, _) = stable_start(sys, K, L, V_blocks)
     dJ = change = float("inf")
     for it in range(1, max_iter + 1):
-        g = _gains(sys, P, S, R, tol, full=True)
+        g = _gains(sys, P, S, R, tol, full=True, K0=K, L0=L)
         change = _update_change(g, K, L)
         dK, dL = g.K - K, g.L - L
         step, found = 1.0, False
@@ -322,6 +328,16 @@ def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter):
             if found or change < gain_tol:   # a converged update is not searched below step 1
                 break
             step /= 2
+        if found and step == 1.0:   # extrapolate along the update while the cost keeps falling
+            while step < EXTRAPOLATE:
+                try:
+                    Pe, Se, ce, _ = steady_state(sys, K + 2 * step * dK, L + 2 * step * dL, V_blocks)
+                except NotMeanSquareStable:
+                    break
+                if not ce < cc:
+                    break
+                step *= 2
+                Kc, Lc, Pc, Sc, cc = K + step * dK, L + step * dL, Pe, Se, ce
         if found:
             dJ = (cost - cc) / cost
             K, L, P, S, cost = Kc, Lc, Pc, Sc, cc
