@@ -8,18 +8,20 @@ the default when numba imports) or the functions themselves (``backend="numpy"``
 pure-numpy path). They perform the same operations in the same order; the two differ only by
 the rounding of the BLAS/LAPACK builds that numpy and numba (through scipy) call.
 
-The arithmetic is that of :mod:`mjofc.controllers.lqg`'s equations with the shared products
-computed once (Σe, Σx̂, Σx̂e, Sx, Se as there; A = A[t], K = K[t], L = L[t])::
+The arithmetic is that of :mod:`mjofc.controllers.lqg`'s equations with each product
+re-associated so that the shared factors are computed once (A = A[t], K = K[t], L = L[t])::
 
-    forward:   X = A (Σe H'),  K = X S^+,  S = H (Σe H') + Ω_ω + Σ_j D_j (Σe + Σx̂ + Σx̂e + Σx̂e') D_j'
-               (KH) Σe A' = K X'            (H Σe A' = X', Σe symmetric)
-               (A - KH) Σe A' = A (Σe A') - K X'
-               (A - BL) Σx̂e H' K' = ((A - BL) Σx̂e) (KH)'
-    backward:  A'Sx B L = (B'Sx A)' L,  B'Sx A = (Sx B)' A          (Sx symmetric)
-               A'Sx (A - BL) = A'Sx A - A'Sx B L
+    forward:   Σe H' → X = A (Σe H'), S = H (Σe H') + Ω_ω + Σ_j D_j (Σe + Σx̂ + Σx̂e + Σx̂e') D_j'
+               Σe A' → (A - KH)(Σe A') and (KH)(Σe A')
+               (A - BL) Σx̂e → ((A - BL) Σx̂e)(A - KH)' and ((A - BL) Σx̂e)(KH)'
+    backward:  Sx A → B'(Sx A) and A'(Sx A);  Sx B → B'(Sx B) and (A'(Sx B)) L
+               A'Sx (A - BL) = A'(Sx A) - (A'Sx B) L
                D_j' K'Se K D_j = (K D_j)' Se (K D_j)
                tr(Se K Ω_ω K') = Σ (Se K) ∘ (K Ω_ω),  tr(M N) = Σ M ∘ N'
                K H, K Ω_ω, K D_j for all t at once, before the recursion (K is fixed in the pass)
+
+No product relies on Σe or Sx being symmetric: their rounding asymmetry then decays as in
+the original recursion (through A - KH and A - BL) instead of growing with A.
 
 ``S^+`` is a solve when S is positive definite (its Cholesky factorization succeeds) and the
 pseudo-inverse of ``kalman_lqg.m`` when it is singular (e.g. Σe = 0 and no sensory noise).
@@ -66,16 +68,16 @@ def forward_kernel(A, B, H, C, D, Wxi, Wom, Weta, x1, S1, L):
         K[k] = Kk
         KH = Kk @ H
         AKH = Ak - KH
-        ABL = Ak - B @ L[k]
-        KHSEA = Kk @ X.T
-        newE = Weta + Wxi + Ak @ (SiE @ Ak.T) - KHSEA
+        SEA = SiE @ Ak.T
+        newE = Weta + Wxi + AKH @ SEA
         if C.shape[0] > 0:
             LSiL = L[k] @ SiX @ L[k].T
             for i in range(C.shape[0]):
                 newE = newE + C[i] @ LSiL @ C[i].T
+        ABL = Ak - B @ L[k]
         P = ABL @ SiXE
         cross = P @ KH.T
-        SiX = Weta + KHSEA + ABL @ SiX @ ABL.T + cross + cross.T
+        SiX = Weta + KH @ SEA + ABL @ SiX @ ABL.T + cross + cross.T
         SiE = newE
         SiXE = P @ AKH.T - Weta
     return K
@@ -106,8 +108,9 @@ def backward_kernel(A, B, H, C, D, Wxi, Wom, Weta, Q, R, x1, S1, K):
         Ak = A[k] if tv else A[0]
         # tr(Sx Ω_ξ) + tr(Se (K Ω_ω K' + Ω_η + Ω_ξ))
         s += np.sum(Sx * WxiT) + np.sum((Se @ K[k]) * KWom[k]) + np.sum(Se * WT)
+        SxA = Sx @ Ak
         SxB = Sx @ B
-        BSxA = SxB.T @ Ak
+        BSxA = B.T @ SxA
         temp = R + B.T @ SxB
         if C.shape[0] > 0:
             SS = Sx + Se
@@ -115,10 +118,10 @@ def backward_kernel(A, B, H, C, D, Wxi, Wom, Weta, Q, R, x1, S1, K):
                 temp = temp + C[i].T @ SS @ C[i]
         Lk = np.linalg.solve(temp, BSxA)
         L[k] = Lk
-        G = BSxA.T @ Lk
+        G = (Ak.T @ SxB) @ Lk
         AKH = Ak - KH[k]
         newE = G + AKH.T @ Se @ AKH
-        Sx = Q[k] + Ak.T @ Sx @ Ak - G
+        Sx = Q[k] + Ak.T @ SxA - G
         for j in range(D.shape[0]):
             Sx = Sx + KD[j, k].T @ Se @ KD[j, k]
         Se = newE

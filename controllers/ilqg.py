@@ -53,7 +53,8 @@ import numpy as np
 
 from ._checks import positive_float, positive_int
 from .linear_sim import moments, realized_cost
-from .lqg import ConvergenceError, FiniteHorizonPolicy, LinearPolicy, LQGProblem, mean_path, solve_finite_horizon
+from .lqg import (ConvergenceError, FiniteHorizonPolicy, LinearPolicy, LQGProblem, backward_pass, mean_path,
+                  solve_finite_horizon)
 
 __all__ = ["ILQGIteration", "ILQGResult", "ILQGWarning", "ilqg", "plain_passes", "solve", "expected_cost", "merit"]
 
@@ -79,14 +80,15 @@ class ILQGIteration:
 @dataclass(frozen=True, eq=False)
 class ILQGResult:
     """policy: gains L (N-1, m, n), K (N-1, n, p), feedforward l (N-1, m) (zero after a full
-    step), ``policy.problem`` its design model (a copy of ``design_problem``, the
-    ``linearize`` result it was solved on); problem: the plant linearized along the policy's
-    own noise-free path ``x_path`` (N, n), ``u_path`` (N-1, m); expected_cost: the policy's
-    on ``problem``; history: one :class:`ILQGIteration` per iteration (0: the first solve);
-    message: why it stopped."""
+    step), ``policy.problem`` its design model (``solve_fn``'s problem for ``design_problem``,
+    the ``linearize`` result along ``design_path`` = (x, u) it was solved on); problem: the
+    plant linearized along the policy's own noise-free path ``x_path`` (N, n), ``u_path``
+    (N-1, m); expected_cost: the policy's measure (:func:`merit`); history: one
+    :class:`ILQGIteration` per iteration (0: the first solve); message: why it stopped."""
 
     policy: FiniteHorizonPolicy
     design_problem: LQGProblem
+    design_path: tuple
     problem: LQGProblem
     x_path: np.ndarray
     u_path: np.ndarray
@@ -189,7 +191,7 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
     distance = _max_norm if distance is None else distance
     x0, u0 = np.asarray(x_path, float), np.asarray(u_path, float)
 
-    design = linearize(x0, u0)
+    design, design_path = linearize(x0, u0), (x0, u0)
     policy = solve_fn(design)
     x, u = rollout(policy)
     P = linearize(x, u)
@@ -199,15 +201,20 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
     converged, message = False, f"max_iter = {max_iter} reached"
     mu = 0.0
     for it in range(1, max_iter + 1):
-        while True:  # until a step is accepted, or μ is at its largest
-            star = solve_fn(P if mu == 0 else _regularized(P, x, mu, metric, const))
-            step, tries, J0, full_change, fit = _line_search(star, P, x, u, rollout, linearize, distance,
+        star = solve_fn(P)  # the gains: always the unregularized optimum
+        unregularized = mu == 0
+        for _ in range(MAX_RESOLVES + 1):  # until a step is accepted, or μ is at its largest
+            target = None if mu == 0 else _regularized_feedforward(star, x, mu, metric, const)
+            step, tries, J0, full_change, fit = _line_search(star, target, P, x, u, rollout, linearize, distance,
                                                              path_tol, cost_tol, min_step, metric)
             if step is not None or metric is None or mu >= mu_max or (full_change <= path_tol and mu == 0):
                 break
-            # no step lowered the cost: regularize more, or, where a full step barely moves the path,
-            # try it unregularized (the fixed point is judged without μ)
-            mu = 0.0 if full_change <= path_tol else max(2 * mu, fit[1], mu_min)
+            # no step lowered the cost: where a regularized full step barely moves the path, judge the
+            # path unregularized (once); else regularize more
+            if full_change <= path_tol and not unregularized:
+                mu, unregularized = 0.0, True
+            else:
+                mu = min(max(2 * mu, fit[1], mu_min), mu_max)
         if step is None:
             history.append(ILQGIteration(it, J, 0.0, 0.0, tries, mu))
             _say(verbose, history[-1])
@@ -222,7 +229,7 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
             break
         cand, alpha, xc, uc, Pc, Jc, dpath = step
         rel = abs(Jc - J0) / max(abs(J0), 1e-300)
-        policy, design, x, u, P, J = cand, P, xc, uc, Pc, Jc
+        policy, design, design_path, x, u, P, J = cand, P, (x, u), xc, uc, Pc, Jc
         history.append(ILQGIteration(it, J, dpath, alpha, tries, mu))
         _say(verbose, history[-1])
         if alpha == 1.0 and dpath <= path_tol and rel <= cost_tol and mu == 0:
@@ -232,7 +239,7 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
             break
         if metric is not None:
             mu = _schedule(mu, fit, mu_min, at_fixed_point=alpha == 1.0 and dpath <= path_tol)
-    result = ILQGResult(policy=policy, design_problem=design, problem=P, x_path=x, u_path=u, expected_cost=J,
+    result = ILQGResult(policy=policy, design_problem=design, design_path=design_path, problem=P, x_path=x, u_path=u, expected_cost=J,
                         iterations=len(history) - 1, converged=converged, history=tuple(history), message=message)
     if not converged:
         text = f"iterative LQG did not converge: {message}; the last accepted policy is returned"
@@ -245,19 +252,26 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
     return result
 
 
-def _line_search(star, P, x, u, rollout, linearize, distance, path_tol, cost_tol, min_step, metric):
-    """Backtrack on the feedforward change of ``star`` from the nominal (x, u); returns (step or
-    None, tries, J0 the measure at α = 0, the path change of the full step, (ρ, μ̂) of the full
-    step: the ratio of the measured to the model's decrease, and the regularization that would
-    give the model the measured curvature along it). A step is (policy, α, x, u, problem along
-    x, measure, path change)."""
+#: At most this many solves again with a larger μ when no step of an iteration lowers the cost.
+MAX_RESOLVES = 8
+
+
+def _line_search(star, target, P, x, u, rollout, linearize, distance, path_tol, cost_tol, min_step, metric):
+    """Search between the nominal (x, u) and the step's plan: the gains of ``star`` with the
+    feedforward (1 - α) k0 + α k1, k0 the one that reproduces (x, u), k1 ``target`` (None: 0,
+    the unregularized step). Returns (step or None, tries, J0 the measure at α = 0, the path
+    change of the full step, (ρ, μ̂) of the full step: the ratio of the measured to the
+    model's decrease, and the regularization that would give the model the measured curvature
+    along it). A step is (policy, α, x, u, problem along x, measure, path change)."""
     keep = u + np.einsum("tmn,tn->tm", star.L, x[:-1])   # l that reproduces (x, u): α = 0
+    aim = np.zeros_like(keep) if target is None else target
     J0 = expected_cost(_with_feedforward(star, keep), P)
-    drop = max(J0 - expected_cost(star, P), 0.0)  # the model's decrease for a full step
+    full = star if target is None else _with_feedforward(star, aim)
+    drop = max(J0 - expected_cost(full, P), 0.0)  # the model's decrease for a full step
     alpha, tries, full_change, fit = 1.0, 0, float("nan"), (0.0, 0.0)
     while alpha >= min_step:
         tries += 1
-        cand = star if alpha == 1.0 else _with_feedforward(star, (1.0 - alpha) * keep)
+        cand = full if alpha == 1.0 else _with_feedforward(star, (1.0 - alpha) * keep + alpha * aim)
         try:
             xc, uc = rollout(cand)
             Pc = linearize(xc, uc)
@@ -267,19 +281,36 @@ def _line_search(star, P, x, u, rollout, linearize, distance, path_tol, cost_tol
             continue
         dpath = distance(xc, x)
         if alpha == 1.0:
-            full_change, fit = dpath, _fit(J0, drop, Jc, xc - x, metric)
-        fixed = alpha == 1.0 and dpath <= path_tol and abs(Jc - J0) <= cost_tol * abs(J0)
-        if fixed or (np.isfinite(Jc) and Jc < J0):
+            full_change, fit = dpath, _fit(J0, drop, Jc, xc - x, metric, cost_tol)
+        # a full unregularized step that changes the cost by less than cost_tol is taken whatever the
+        # sign of the change: the measure cannot tell it from the nominal, the fixed point can
+        neutral = alpha == 1.0 and target is None and abs(Jc - J0) <= cost_tol * abs(J0)
+        if neutral or (np.isfinite(Jc) and Jc < J0):
             return (cand, alpha, xc, uc, Pc, Jc, dpath), tries, J0, full_change, fit
         alpha = _next_step(alpha, J0, drop, Jc)
     return None, tries, J0, full_change, fit
 
 
-def _fit(J0: float, drop: float, J1: float, dx: np.ndarray, metric) -> tuple[float, float]:
+def _regularized_feedforward(star, x: np.ndarray, mu: float, metric, const: int) -> np.ndarray:
+    """The feedforward that makes ``star``'s gains follow the regularized step's mean path: the
+    mean path m of the control law L_μ optimal, for ``star``'s filter K, with μ (x - x̄)'
+    metric (x - x̄) added to the cost (one backward pass), and l = u_m + L m, u_m = -L_μ m.
+    The regularization shapes the step only; the gains stay the unregularized optimum (its
+    variance part would stiffen them)."""
+    design = star.problem
+    L_mu, _ = backward_pass(_regularized(design, x, mu, metric, const), star.K)
+    m = mean_path(design, L_mu)
+    return np.einsum("tmn,tn->tm", star.L - L_mu, m[:-1])
+
+
+def _fit(J0: float, drop: float, J1: float, dx: np.ndarray, metric, cost_tol: float) -> tuple[float, float]:
     """(ρ, μ̂) of a full step that changed the path by ``dx`` (N, n): ρ = (J0 - J1)/drop, the
     measured decrease over the model's (1: the model is right), and μ̂ = (b - drop)/|dx|²_metric,
     the regularization whose curvature along the step makes up the difference between the
-    measure's curvature b (M(α) = J0 - 2·drop·α + b α² through J1) and the model's (drop)."""
+    measure's curvature b (M(α) = J0 - 2·drop·α + b α² through J1) and the model's (drop). A
+    change within ``cost_tol`` (relative) tells nothing about the model: (1, 0)."""
+    if np.isfinite(J1) and abs(J1 - J0) <= cost_tol * abs(J0):
+        return 1.0, 0.0
     rho = (J0 - J1) / drop if drop > 0 and np.isfinite(J1) else -np.inf
     if metric is None or not np.isfinite(J1):
         return rho, 0.0

@@ -28,6 +28,9 @@ The solver alternates the two passes of T&J Suppl. eqs 2–3 (Todorov 2005, eqs 
       Sx  <- Q[t] + A'Sx (A - B L[t]) + Σ_j D_j' K[t]' Se K[t] D_j
       Se  <- A'Sx B L[t] + (A - K[t]H)' Se (A - K[t]H)
 
+The passes are two kernels (:mod:`mjofc.controllers._lqg_passes`) that numba compiles when it is
+installed (``backend="numba"``, the default); ``backend="numpy"`` interprets the same source.
+
 The cost-to-go ``v(x, e) = x'Sx x + e'Se e + s`` of the backward pass is *exact* for the pair
 (K, L) it returns: with ``u = -L(x - e)`` the x–e cross terms cancel because
 ``(R + B'SxB + ΣC'(Sx+Se)C) L = B'Sx A``. So ``expected_cost = x1'Sx x1 + tr((Sx + Se) S1) + s``
@@ -49,8 +52,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 
+from ._lqg_passes import BACKENDS, passes
 from ._threads import one_blas_thread
 from ._checks import (as_array, check_psd, check_shape, check_symmetric, cov_or_zero, positive_float,
                       stack_noise)
@@ -239,86 +242,42 @@ class FiniteHorizonPolicy(LinearPolicy):
     converged: bool = True
 
 
-def _right_divide(X: np.ndarray, S: np.ndarray) -> np.ndarray:
-    """X S^+ for a symmetric PSD S: a Cholesky solve when S is positive definite (the usual case,
-    and 20× faster than an SVD), the pseudo-inverse of kalman_lqg.m when it is singular."""
-    try:
-        c = scipy.linalg.cho_factor(S, check_finite=False)
-        return scipy.linalg.cho_solve(c, X.T, check_finite=False).T
-    except np.linalg.LinAlgError:
-        return X @ np.linalg.pinv(S)
+def _kernel_arrays(problem: LQGProblem) -> tuple:
+    """The problem's matrices as the kernels take them (float64, C-contiguous, A as a stack):
+    A, B, H, C, D, Ω_ξ, Ω_ω, Ω_η, Q, R, x1, S1."""
+    A = problem.A if problem.A.ndim == 3 else problem.A[None]
+    return tuple(np.ascontiguousarray(a, dtype=float) for a in (
+        A, problem.B, problem.H, problem.C, problem.D, problem.process_cov, problem.sensor_cov,
+        problem.internal_cov, problem.Q, problem.R, problem.x1, problem.S1))
 
 
-def forward_pass(problem: LQGProblem, L: np.ndarray) -> np.ndarray:
-    """The filter gains K (N-1, n, p) optimal for control gains L (T&J Suppl. eq 2)."""
-    A, H, Cs, Ds = problem.A, problem.H, problem.C, problem.D  # C_i already include B (n × m)
-    Ct = np.swapaxes(Cs, 1, 2)
-    Dt = np.swapaxes(Ds, 1, 2)
-    Ωξ, Ωω, Ωη = problem.process_cov, problem.sensor_cov, problem.internal_cov
-    N, n, p = problem.N, problem.n, problem.p
-    K = np.zeros((N - 1, n, p))
-    SiE = problem.S1.copy()
-    SiX = np.outer(problem.x1, problem.x1)
-    SiXE = np.zeros((n, n))
-    B = problem.B
-    Ht = H.T
-    for k in range(N - 1):
-        A = problem.A_at(k)
-        if Ds.shape[0]:
-            temp = SiE + SiX + SiXE + SiXE.T
-            DSiD = (Ds @ temp @ Dt).sum(axis=0)
-        else:
-            DSiD = 0.0
-        Kk = _right_divide(A @ SiE @ Ht, H @ SiE @ Ht + Ωω + DSiD)
-        K[k] = Kk
-        AKH = A - Kk @ H
-        Lk = L[k]
-        ABL = A - B @ Lk
-        newE = Ωη + Ωξ + AKH @ SiE @ A.T
-        if Cs.shape[0]:
-            LSiL = Lk @ SiX @ Lk.T
-            newE = newE + (Cs @ LSiL @ Ct).sum(axis=0)
-        KHSiEA = Kk @ H @ SiE @ A.T
-        cross = ABL @ SiXE @ Ht @ Kk.T
-        SiX = Ωη + KHSiEA + ABL @ SiX @ ABL.T + cross + cross.T
-        SiE = newE
-        SiXE = ABL @ SiXE @ AKH.T - Ωη
-    return K
+def _gains(problem, name: str, value, shape: tuple) -> np.ndarray:
+    """Gains checked against the problem (the compiled kernels do not check bounds)."""
+    if not isinstance(problem, LQGProblem):
+        raise TypeError(f"problem must be an LQGProblem (from make_problem); got {type(problem).__name__}")
+    arr = as_array(name, value, copy=False)
+    check_shape(name, arr, shape, f"gains for the problem's N = {problem.N}, n = {problem.n}, "
+                f"m = {problem.m}, p = {problem.p}")
+    return np.ascontiguousarray(arr, dtype=float)
 
 
-def backward_pass(problem: LQGProblem, K: np.ndarray) -> tuple[np.ndarray, float]:
+def forward_pass(problem: LQGProblem, L: np.ndarray, *, backend: str = "auto") -> np.ndarray:
+    """The filter gains K (N-1, n, p) optimal for control gains L (T&J Suppl. eq 2).
+
+    ``backend``: ``"numba"`` (compiled), ``"numpy"`` (the same kernel interpreted) or
+    ``"auto"`` (numba when it imports); see :mod:`mjofc.controllers._lqg_passes`."""
+    forward, _ = passes(backend)
+    L = _gains(problem, "L", L, (problem.N - 1, problem.m, problem.n))
+    arrays = _kernel_arrays(problem)
+    return forward(*arrays[:8], *arrays[10:], L)
+
+
+def backward_pass(problem: LQGProblem, K: np.ndarray, *, backend: str = "auto") -> tuple[np.ndarray, float]:
     """The control gains L (N-1, m, n) optimal for filter gains K, and the exact expected cost
-    of the pair (K, L) (T&J Suppl. eq 3)."""
-    A, B, H, R, Q = problem.A, problem.B, problem.H, problem.R, problem.Q
-    Cs, Ds = problem.C, problem.D
-    Ct = np.swapaxes(Cs, 1, 2)
-    Dt = np.swapaxes(Ds, 1, 2)
-    Ωξ, Ωω, Ωη = problem.process_cov, problem.sensor_cov, problem.internal_cov
-    N, n, m = problem.N, problem.n, problem.m
-    L = np.zeros((N - 1, m, n))
-    Sx = Q[N - 1].copy()
-    Se = np.zeros((n, n))
-    s = 0.0
-    Bt = B.T
-    for k in range(N - 2, -1, -1):
-        A = problem.A_at(k)
-        At = A.T
-        Kk = K[k]
-        s += np.trace(Sx @ Ωξ) + np.trace(Se @ (Kk @ Ωω @ Kk.T + Ωη + Ωξ))
-        temp = R + Bt @ Sx @ B
-        if Cs.shape[0]:
-            temp = temp + (Ct @ (Sx + Se) @ Cs).sum(axis=0)
-        Lk = np.linalg.solve(temp, Bt @ Sx @ A)
-        L[k] = Lk
-        AKH = A - Kk @ H
-        newE = At @ Sx @ B @ Lk + AKH.T @ Se @ AKH
-        Sx = Q[k] + At @ Sx @ (A - B @ Lk)
-        if Ds.shape[0]:
-            KSeK = Kk.T @ Se @ Kk
-            Sx = Sx + (Dt @ KSeK @ Ds).sum(axis=0)
-        Se = newE
-    x1, S1 = problem.x1, problem.S1
-    cost = s + x1 @ Sx @ x1 + np.trace((Se + Sx) @ S1)
+    of the pair (K, L) (T&J Suppl. eq 3). ``backend`` as in :func:`forward_pass`."""
+    _, backward = passes(backend)
+    K = _gains(problem, "K", K, (problem.N - 1, problem.n, problem.p))
+    L, cost = backward(*_kernel_arrays(problem), K)
     return L, float(cost)
 
 
@@ -352,7 +311,7 @@ def _rel_change(new: np.ndarray, old: np.ndarray) -> float:
 
 def solve_finite_horizon(A, B=None, H=None, Q=None, R=None, x1=None, S1=None, *, C=(), D=(), process_cov=None,
                          sensor_cov=None, internal_cov=None, max_iter=500, rtol=1e-12, init="kalman",
-                         on_max_iter="raise") -> FiniteHorizonPolicy:
+                         on_max_iter="raise", backend="auto") -> FiniteHorizonPolicy:
     """Optimal filter gains K and control gains L for the generalized LQG problem, given as the
     matrices or as one :class:`LQGProblem` (``solve_finite_horizon(problem)``, e.g. of
     :meth:`mjofc.models.lqg_model.LQGModel.problem`; the same numbers as its matrices).
@@ -375,6 +334,10 @@ def solve_finite_horizon(A, B=None, H=None, Q=None, R=None, x1=None, S1=None, *,
     Q (N, n, n) with Q[N-1] the terminal cost, R (m, m) positive definite, x1 (n,),
     S1 (n, n); C: sequence of n×m, D: sequence of p×n; covariances (n, n), (p, p), (n, n).
 
+    ``backend``: ``"auto"`` (the passes compiled by numba when it imports, else interpreted),
+    ``"numba"`` or ``"numpy"`` (the same kernels interpreted: the same numbers, slower on small
+    problems; no compilation).
+
     Returns a :class:`FiniteHorizonPolicy` with L (N-1, m, n), K (N-1, n, p), cost_history,
     expected_cost, x_mean (N, n), iterations. Raises :class:`ConvergenceError` when
     ``max_iter`` is reached first (``on_max_iter="return"`` returns the last iterate, flagged
@@ -384,6 +347,8 @@ def solve_finite_horizon(A, B=None, H=None, Q=None, R=None, x1=None, S1=None, *,
         raise ValueError(f"init must be 'kalman' or 'open_loop'; got {init!r}")
     if on_max_iter not in ("raise", "return"):
         raise ValueError(f"on_max_iter must be 'raise' or 'return'; got {on_max_iter!r}")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(map(repr, BACKENDS))}; got {backend!r}")
     if not (isinstance(max_iter, (int, np.integer)) and max_iter >= 1):
         raise ValueError(f"max_iter must be a positive integer; got {max_iter!r}")
     rtol = positive_float("rtol", rtol)
@@ -398,21 +363,24 @@ def solve_finite_horizon(A, B=None, H=None, Q=None, R=None, x1=None, S1=None, *,
     problem = make_problem(A, C=C, D=D, **rest)
     with one_blas_thread():  # (n × n) products with n ~ 10–60: one BLAS thread is fastest
         return _iterate(problem, max_iter=int(max_iter), rtol=float(rtol), init=init,
-                        on_max_iter=on_max_iter)
+                        on_max_iter=on_max_iter, backend=backend)
 
 
-def _iterate(problem: LQGProblem, *, max_iter: int, rtol: float, init: str, on_max_iter: str):
+def _iterate(problem: LQGProblem, *, max_iter: int, rtol: float, init: str, on_max_iter: str,
+             backend: str):
     N, n, m, p = problem.N, problem.n, problem.m, problem.p
+    forward, backward = passes(backend)
+    arrays = _kernel_arrays(problem)
     L = np.zeros((N - 1, m, n))
     K = np.zeros((N - 1, n, p))
     additive_only = problem.C.shape[0] == 0 and problem.D.shape[0] == 0
     history: list[float] = []
     converged = False
     for it in range(1, max_iter + 1):
-        K_new = forward_pass(problem, L)
+        K_new = forward(*arrays[:8], *arrays[10:], L)
         if it == 1 and init == "open_loop":
             K_new = np.zeros_like(K_new)
-        L_new, cost = backward_pass(problem, K_new)
+        L_new, cost = backward(*arrays, K_new)
         if not np.isfinite(cost):
             raise FloatingPointError(
                 f"expected cost became non-finite at iteration {it}; check that the problem is "

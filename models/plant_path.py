@@ -87,32 +87,24 @@ class PathLinearizer:
     """``linearize(x_path, u_path) -> LQGProblem`` for the driver: the dynamics of ``lqg``
     re-linearized along the path (:func:`~mjofc.models.lqg_model.along_path`, each state
     linearized once by :func:`~mjofc.models.lqg_model.linearize_along`), the cost
-    ``cost(x_path, lins) -> Q (N, n, n)`` stated along it, effort ``R`` and the estimator's
-    design noise ``process_cov``. :meth:`model_of` gives the :class:`LQGModel` of a problem it
-    made (the internal model to run its policy with)."""
+    ``cost(x_path, lins) -> Q (N, n, n)`` stated along it, effort ``R`` and the process noise
+    ``process_cov``. :meth:`model` gives the :class:`LQGModel` along a path (the internal model
+    to run a policy solved on that path's problem with)."""
 
     def __init__(self, lqg: LQGModel, model: mujoco.MjModel, cost: Callable, R, *, process_cov=None):
         if lqg.time_varying:
             raise ValueError("PathLinearizer needs the stationary LQG model (from assemble)")
         self.lqg, self.model, self.cost, self.R, self.process_cov = lqg, model, cost, R, process_cov
-        self._models: dict[int, tuple[LQGProblem, LQGModel]] = {}
 
-    def __call__(self, x_path, u_path) -> LQGProblem:
+    def _along(self, x_path, u_path):
         x_path, u_path = np.asarray(x_path, float), np.asarray(u_path, float)
         lins = linearize_along(self.lqg, self.model, x_path, u_path)
-        tv = along_path(self.lqg, self.model, x_path, u_path, lins=lins[:-1])
-        problem = tv.problem(self.cost(x_path, lins), self.R, process_cov=self.process_cov)
-        self._models[id(problem)] = (problem, tv)  # the problem kept alive: its id stays its own
-        return problem
+        return along_path(self.lqg, self.model, x_path, u_path, lins=lins[:-1]), lins, x_path
 
-    def model_of(self, problem: LQGProblem) -> LQGModel:
-        """The time-varying :class:`LQGModel` of ``problem`` (one this object returned)."""
-        try:
-            return self._models[id(problem)][1]
-        except KeyError:
-            raise ValueError("this problem was not made by this PathLinearizer") from None
+    def __call__(self, x_path, u_path) -> LQGProblem:
+        tv, lins, x_path = self._along(x_path, u_path)
+        return tv.problem(self.cost(x_path, lins), self.R, process_cov=self.process_cov)
 
-    def forget(self, keep=()) -> None:
-        """Drop the models of every problem except those in ``keep`` (memory)."""
-        ids = {id(p) for p in keep}
-        self._models = {k: v for k, v in self._models.items() if k in ids}
+    def model(self, x_path, u_path) -> LQGModel:
+        """The time-varying :class:`LQGModel` along the path."""
+        return self._along(x_path, u_path)[0]

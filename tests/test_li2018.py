@@ -3,7 +3,10 @@
 duration criterion on synthetic profiles, and the expected path against the Monte-Carlo mean.
 
 Trial counts are cut (the defaults are the paper's: 1,000 per condition, 4,000 for Fig. 10) to
-keep the file well under 90 s on two cores; each tolerance below says why it holds there."""
+keep the file well under 90 s on two cores; each tolerance below says why it holds there. Every
+run's claims are checked as records (kind, verbatim quote, criterion; a departure within its
+recorded range): a departure is tested by its range, never by asserting that the paper's claim
+fails."""
 
 
 import numpy as np
@@ -15,12 +18,13 @@ from mjofc.tasks.analysis import submovements as sm
 from mjofc.tasks.reproductions.li2018 import common as rep
 from mjofc.tasks.reproductions.li2018.fig6 import blind_conditions
 
-from reproduction_run import run_checked
+from reproduction_run import check_claim_records, run_checked
 
 
 def run(name, tmp_path, trials, plant="linear"):
     rep.POLICY_LOG.clear()
     res = run_checked(name, tmp_path / name, trials=trials, plant=plant)
+    check_claim_records(res.claims)
     return res, list(rep.POLICY_LOG)
 
 
@@ -37,7 +41,8 @@ def assert_one_policy(res, log, plant, n_conditions):
     assert len(log) == n_conditions
     assert {i for _, i, _ in log} == {id(pol)}
     assert {f for *_, f in log} == {rep.fingerprint(pol)} == {res.metrics["policy_fingerprint"]}
-    assert claim(res, "one policy").held
+    c = claim(res, "one policy")
+    assert c.kind == "check" and c.held
 
 
 # --- duration criterion ------------------------------------------------------------------------
@@ -158,6 +163,38 @@ def test_expected_path_is_the_monte_carlo_mean():
         assert np.all(np.abs(mc.mean(0) - ex) <= 5 * se + 1e-9)
 
 
+# --- statistics and features ----------------------------------------------------------------------
+def test_standard_errors_of_a_mean_and_of_an_sd():
+    rng = np.random.default_rng(3)
+    x = rng.standard_normal((400, 2000))            # 400 samples of n = 2000 normal draws
+    sds = x.std(1, ddof=1)
+    se = np.array([rep.sd_se(r)[1] for r in x])
+    # the delta-method s.e. of an s.d. is s/√(2n) for a normal sample, and matches the spread of
+    # the 400 sample s.d.s (s.e. of that spread ≈ 3.5 %)
+    assert se.mean() == pytest.approx(1 / np.sqrt(2 * 2000), rel=0.05)
+    assert sds.std(ddof=1) == pytest.approx(se.mean(), rel=0.12)
+    m, e = rep.mean_se(np.r_[x[0], np.inf])          # non-finite values are left out
+    assert m == pytest.approx(x[0].mean()) and e == pytest.approx(x[0].std(ddof=1) / np.sqrt(2000))
+    assert rep.z_score((1.0, 0.3), (0.0, 0.4)) == pytest.approx(2.0)
+
+
+def test_velocity_features_see_a_second_peak_and_a_plateau_not_the_noise():
+    """Peaks and plateaus of the trial mean count above 3 s.e.; a plateau (a shoulder while the
+    hand decelerates) is seen in a single-peaked profile."""
+    t = np.arange(0, 1.0, 1e-3)
+    rng = np.random.default_rng(0)
+    smooth = sm.pulse_sum(t, [[0.0, 0.6, 0.5]])
+    second = sm.pulse_sum(t, [[0.0, 0.5, 0.4], [0.35, 0.4, 0.15]])
+    plateau = sm.pulse_sum(t, [[0.0, 0.5, 0.4], [0.2, 0.5, 0.12]])
+    for v, peaks, shoulders in ((smooth, 1, 0), (second, 2, 0), (plateau, 1, 1)):
+        a = np.gradient(v, 1e-3)
+        trials_v = v + 0.02 * rng.standard_normal((300, t.size)).cumsum(1) * np.sqrt(1e-3)
+        trials_a = a + 0.05 * rng.standard_normal((300, t.size))
+        f = rep.velocity_features(trials_v, trials_a)
+        assert (len(f["peaks"]), len(f["shoulders"])) == (peaks, shoulders)
+        assert rep.single_smooth_peak(f) == (peaks == 1 and shoulders == 0)
+
+
 # --- reproductions ------------------------------------------------------------------------------
 def test_fig1_3_terminal_vision_matters_with_one_policy(tmp_path):
     res, log = run("li2018-fig1-3", tmp_path, 300)
@@ -166,16 +203,15 @@ def test_fig1_3_terminal_vision_matters_with_one_policy(tmp_path):
     # half path of the expected full-vision path; the 300-trial mean crosses within a few ms
     assert m["half_path_time_s"] == pytest.approx(0.191, abs=2e-3)
     assert abs(m["half_path_time_mc_s"] - m["half_path_time_s"]) <= 0.005
-    # terminal ≈ full < initial ≈ none: the pairs are two-fold apart and differ within a pair by
-    # ≤ 5 % at 1,000 trials; at 300 trials one s.d. has a 4 % s.e., so the claim's 20 % band is
-    # > 3 s.e. of a within-pair difference
-    assert claim(res, "terminal ≈ full").held
+    # terminal vision is more accurate than initial vision (1,000 trials: 19 s.e.; ≈ 10 s.e. at
+    # 300), and the pairs are similar (1,000 trials: 1.5 s.e. each)
+    assert claim(res, "more accurate than initial").held
+    assert claim(res, "terminal similar to full").held
     assert 1.6 < m["endpoint_sd_none"] / m["endpoint_sd_full"] < 2.5
-    # Fig. 3, end points at each trial's movement end: the gap is smaller for slow trials. At 300
-    # trials the fast groups hold 17–36 trials; over seeds 0–4 the fast gap is 9.5–17.1 mm and
-    # the slow one 7.7–8.3 mm (1,000 trials: 15.0 vs 9.6 mm), so seed 0 (15.0 vs 8.2) is not a
-    # lucky draw. At 1 s the gaps are equal within noise (reported, not claimed; module doc).
-    assert claim(res, "smaller for slow trials").held
+    # Fig. 3 is a departure: the gap is smaller for slow trials in the point estimate, by less
+    # than 3 s.e. (its record's range, checked by check_claim_records)
+    gap = claim(res, "smaller for slow trials")
+    assert gap.kind == "departure" and gap.measured == m["endpoint_sd_gap_difference_se"]
     assert m["endpoint_sd_gap_fast"] > 0 and m["endpoint_sd_gap_slow"] > 0
     assert m["endpoint_sd_gap_fast_at_1s"] > 0 and m["endpoint_sd_gap_slow_at_1s"] > 0
     assert m["n_fast_full"] > 5 and m["n_slow_full"] > 5
@@ -186,22 +222,22 @@ def test_fig4_5_jumps_with_one_policy(tmp_path):
     m = res.metrics
     assert_one_policy(res, log, "arm", 10)
     assert m["jump_times_s"] == [0.0, 0.1, 0.2, 0.3, 0.4]
-    # peaks and plateaus come from the mean profile: at 200 trials its s.e. is < 0.5 % of the
-    # peak, below the 1 % prominence guard; late-jump features stand out by ≥ 8 % (module doc)
+    # peaks and plateaus of the mean profile count above 3 s.e. of the trial mean (≈ 2 % of the
+    # peak velocity at 200 trials); the late-jump features stand out by 2.7–19 % (1,000 trials)
     assert claim(res, "single smooth peak").held
     assert claim(res, "late far jumps").held and claim(res, "late near jumps").held
     assert m["mean_velocity_peaks_far"][3:] == [2, 2]
-    # late jumps take ≥ 50 ms longer; the s.e. of a 200-trial mean duration is ≈ 6 ms
+    # late jumps take ≥ 90 ms longer; the s.e. of a 200-trial mean duration is ≈ 6 ms
     assert claim(res, "take longer").held
-    assert all(c.held for c in res.claims)
+    assert all(c.held for c in res.claims if c.kind in ("paper", "check"))
 
 
 def test_fig6_undetected_jump_is_corrected(tmp_path):
     res, log = run("li2018-fig6", tmp_path, 300)
     m = res.metrics
     assert_one_policy(res, log, "arm", 2)
-    # the mean end point's s.e. is ≈ 0.5 mm at 300 trials, far inside the 5-mm (10 % of the
-    # jump) tolerance; durations differ by < 1 % against the claim's 10 %
+    # the mean end points (s.e. ≈ 0.5 mm at 300 trials) do not differ by 3 s.e. with and
+    # without the 50-mm jump; both mean profiles are single-peaked without a plateau
     assert claim(res, "corrected").held and claim(res, "similar").held
     assert abs(m["final_bias_jump_m"]) < 0.005
     assert m["velocity_profile_correlation"] > 0.98
@@ -214,15 +250,16 @@ def test_fig7_9_submovements_with_one_policy(tmp_path):
     assert m["jump_times_s"] == [0.0, 0.1, 0.2, 0.3, 0.4]
     assert all(f == 0 for f in m["fits_below_criterion"])
     assert all(sum(h) == 60 for h in m["submovement_histograms"])
-    # late jumps need ≥ 0.35 more submovements per trial (1,000 trials: 2.27, 2.39, 2.41, 2.77,
-    # 2.90); the s.e. of a 60-trial mean is ≈ 0.06
+    # late jumps need ≥ 0.35 more submovements per trial (1,000 trials: 2.27, 2.38, 2.41, 2.76,
+    # 2.91); the s.e. of a 60-trial mean is ≈ 0.06
     assert claim(res, "later jumps").held
-    # nearly every profile, the no-jump ones included, needs more than one submovement at 99 %
-    # (3 of the 5,000 default-run profiles take one pulse; the claim's 0.5 % per condition is a
-    # 1,000-trial bound — one such trial among 60 would be 1.7 % — so here: at most one of 300)
-    assert sum(h[1] for h in m["submovement_histograms"]) <= 1
+    # "all profiles need multiple submovements" is a departure (2 of 5,000 default-run profiles
+    # take one pulse): its count lies in the range its record allows at 300 profiles
+    one = claim(res, "every profile")
+    assert one.kind == "departure" and one.measured == sum(m["one_pulse_profiles"])
+    assert one.expected[0] == 0 and one.expected[1] >= 1
     # the speed groups hold 10–30 trials each here: only the extremes are compared (1,000 trials:
-    # fast 2.01 vs slow 2.46; s.e. ≤ 0.1 each at these group sizes); the full ordering is the
+    # fast 2.00 vs slow 2.46; s.e. ≤ 0.1 each at these group sizes); the full ordering is the
     # default run's claim
     assert m["mean_submovements_slow"] > m["mean_submovements_fast"]
     assert m["n_fast"] + m["n_medium"] + m["n_slow"] == 60
@@ -237,28 +274,52 @@ def test_fig10_point_mass_with_one_policy(tmp_path):
     # the larger the heading change and the duration, and the paths end near the new targets
     assert claim(res, "sharper turns").held
     assert claim(res, "longer durations").held
-    assert claim(res, "end at the jumped targets").held
-    # the mean speed stays unimodal for every jump time: that claim of the paper does not come
-    # out of the printed plant
-    assert not claim(res, "irregular").held
+    assert claim(res, "turn to the jumped targets").held
+    # the printed model's mean speed has no second peak and no shoulder at any jump time: a
+    # departure, whose measured feature count is its record's (checked by check_claim_records)
+    printed = claim(res, "irregular mean speed for later jumps (printed")
+    assert printed.kind == "departure" and printed.measured == sum(m["speed_features"]) == 0
+    # the sensitivity run (Q position × 10⁴) reaches at the paper's time scale, and its speed
+    # shape is judged by the same criterion
+    sens = m["sensitivity_q_position_x1e4"]
+    assert all(700 < d < 1200 for d in sens["duration_ms"])
+    assert claim(res, "sensitivity run").held == (sens["speed_features"][-1] > sens["speed_features"][0])
     # the printed point mass reaches in ~13 s (module docstring): pinned so that a change of the
     # model shows up here
     assert all(d > 5000 for d in m["duration_ms"])
     assert m["final_lateral_m"] == pytest.approx([-x for x in m["final_lateral_down_m"]], abs=1e-6)  # up/down mirror images
     # the 200-trial average agrees with the expected path: position s.e. ≤ 1.5 cm per trace
     assert m["mc_expected_max_deviation_m"] < 0.07
+    assert claim(res, "follow the expected path").kind == "check"
+
+
+def test_fig10_speed_features_see_a_shoulder():
+    """The Fig. 10 speed measure counts a shoulder (a plateau in a single-peaked speed) and a
+    second peak, and nothing in one smooth peak."""
+    from mjofc.tasks.reproductions.li2018.fig10 import more_irregular, speed_features
+    t = np.arange(0, 1.2, 1e-3)
+    smooth = sm.pulse_sum(t, [[0.0, 0.6, 0.3]])
+    shoulder = sm.pulse_sum(t, [[0.0, 0.5, 0.3], [0.25, 0.5, 0.08]])
+    double = sm.pulse_sum(t, [[0.0, 0.4, 0.3], [0.35, 0.4, 0.15]])
+    f = [speed_features(v, t.size - 1) for v in (smooth, shoulder, double)]
+    assert [(len(x["peaks"]), len(x["shoulders"])) for x in f] == [(1, 0), (1, 1), (2, 0)]
+    assert [x["features"] for x in f] == [0, 1, 1]
+    assert more_irregular([0, 0, 1]) and more_irregular([0, 1, 2])
+    assert not more_irregular([0, 0, 0]) and not more_irregular([1, 0, 1])
 
 
 def test_fig6_on_the_mujoco_plant_with_the_same_policy(tmp_path):
     """`--plant mujoco`: the same fixed policy on the MJCF single-joint arm (tasks/sim/li_mujoco)."""
     res = reproductions.run("li2018-fig6", tmp_path / "mj", trials=60, seed=0, plant="mujoco", quick=True)
-    assert res.all_held, [(c.text, c.detail) for c in res.claims if not c.held]
+    check_claim_records(res.claims)
+    assert res.all_held, [(c.text, c.detail) for c in res.claims if not c.ok]
 
 
 def test_fig10_on_the_mujoco_point_mass_with_the_same_policy(tmp_path):
     """`--plant mujoco`: the printed point mass as MJCF (damping 10, muscle τ 50 ms) in closed
-    loop follows the linear model's expected path within the claim's 5 s.e. (module constant)."""
+    loop follows the linear model's expected path (the check's Bonferroni bound, family-wise
+    p = 0.01)."""
     res, log = run("li2018-fig10", tmp_path, 60, plant="mujoco")
     assert_one_policy(res, log, "point_mass", 6)
     assert res.metrics["plant"] == "mujoco"
-    assert claim(res, "mujoco plant").held
+    assert claim(res, "mujoco plant").held and claim(res, "mujoco plant").kind == "check"

@@ -22,7 +22,7 @@ ALL = tasks.names()
 
 def test_registry_lists_the_tasks():
     assert isinstance(SUITE, containers.TaggedTasks) and sorted(SUITE) == ALL
-    assert set(ALL) == {"point_mass_reach", "single_joint_reach", "arm_reach", "bimanual_reach",
+    assert set(ALL) == {"point_mass_reach", "single_joint_reach", "arm_reach", "bimanual_reach", "reach",
                         "telescopic_targets", "target_jump_reach"}
     assert tasks.names("diedrichsen2007") == ["bimanual_reach"]
     assert tasks.names("li2018") == ["single_joint_reach", "target_jump_reach"]
@@ -57,8 +57,8 @@ def test_the_seed_is_the_tasks_random():
 
 
 def test_unknown_task_and_option_say_what_exists():
-    with pytest.raises(ValueError, match="unknown task 'reach'; known: arm_reach"):
-        tasks.load("reach")
+    with pytest.raises(ValueError, match="unknown task 'reech'; known: arm_reach"):
+        tasks.load("reech")
     with pytest.raises(ValueError, match="unknown option .*its options: target"):
         tasks.load("point_mass_reach", tagret=(0, 0.1))
     with pytest.raises(ValueError, match="unknown modality 'vision'"):

@@ -87,10 +87,12 @@ def test_intercept_model_has_the_papers_structure():
 
 
 def test_fig2b_sensitivity_claims(tmp_path):
-    # 1,500 trials per setting (the paper: 5,000): the relative s.e. of each s.d. is about 2 %,
-    # small next to the swept effects (aspect ratio 1.8 → 3.0 over motor noise, 2.0 → 2.7 over
-    # movement time), so the rank-correlation claims (|rho| > 0.8) hold with margin.
-    res = run("todorov2002-fig2b", tmp_path, trials=1500)
+    # 5,000 trials per setting, as the paper and the reproduction: the relative s.e. of each
+    # s.d. is about 1 %, small next to the swept effects (aspect ratio 1.8 → 3.0 over motor
+    # noise, 2.0 → 2.7 over movement time, in steps of ~0.1), so the trends reach p < 0.01 over
+    # 7–8 settings (at 1,500 trials the smaller steps of the movement-time and delay trends are
+    # within sampling noise of each other and they do not).
+    res = run("todorov2002-fig2b", tmp_path, trials=None)
     failed = [(c.text, c.detail) for c in res.claims if not c.ok]
     assert not failed and all(c.kind == "paper" for c in res.claims)
     m = res.metrics

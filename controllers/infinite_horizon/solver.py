@@ -174,7 +174,7 @@ class _Update:
     K_free: np.ndarray
 
 
-def _gains(sys, P, S, R, rcond: float = 1e-10, full: bool = False, K0=None, L0=None):
+def _gains(sys, P, S, R, rcond: float = 1e-10, full: bool = False, *, M_rcond: float = 1e-15, K0=None, L0=None):
     """The stationarity conditions of J_a in L and K (module docstring): (K, L), or with ``full``
     the update with the metric matrices and the minimum-norm directions. ``rcond``: the relative
     weight below which a direction of S22 counts as unweighted (the solver passes ``tol``)."""
@@ -188,16 +188,16 @@ def _gains(sys, P, S, R, rcond: float = 1e-10, full: bool = False, K0=None, L0=N
     for Yj in sys["Y_star"]:
         lhs = lhs + Yj.T @ Ssum @ Yj
     rhs = Bs.T @ (S11 @ (P11 - P12) + S12 @ (P21 - P22))
-    Minv, L_free = _pinv(M, 1e-15)
+    Minv, L_free = _pinv(M, M_rcond)
     W = Ds @ Ds.T
     for Zs in sys["Z_star"]:
         W = W + Zs @ P11 @ Zs.T
     T = (S21 @ P12 + S22 @ P22) @ Cs.T
     S22inv, K_free = _pinv(S22, rcond)
-    if K0 is None:
+    if K0 is None:   # minimum norm along the directions left out
         L = np.linalg.solve(lhs, rhs) @ Minv
         K = S22inv @ T @ np.linalg.pinv(W)
-    else:   # the same update as a correction of (K0, L0): the directions left free keep their values
+    else:            # a correction of (K0, L0) that keeps their values along those directions
         L = L0 + (np.linalg.solve(lhs, rhs) - L0 @ M) @ Minv
         K = K0 + S22inv @ (T - S22 @ K0 @ W) @ np.linalg.pinv(W)
     if not full:
@@ -205,24 +205,34 @@ def _gains(sys, P, S, R, rcond: float = 1e-10, full: bool = False, K0=None, L0=N
     return _Update(K, L, lhs, M, W, S22, L_free, K_free)
 
 
-def _change(old, new, left, right) -> float:
-    """The relative change ‖new - old‖ in the metric tr(left Δ right Δ')."""
-    d = new - old
-    num = float(np.trace(left @ d @ right @ d.T))
-    den = max(float(np.trace(left @ old @ right @ old.T)), float(np.trace(left @ new @ right @ new.T)))
-    return float(np.sqrt(max(num, 0.0) / den)) if den > 0 else (0.0 if num <= 0 else float("inf"))
+def _update_change(g: _Update, K, L, cost: float) -> float:
+    """√(decrease / J): the decrease of J that the quadratic model of the update predicts,
+    tr(R̃ ΔL M ΔL') + tr(S22 ΔK W ΔK') (the Newton decrement of the partial Hessians R̃ ⊗ M and
+    S22 ⊗ W), relative to J. A relative gain change δ along directions that carry a share c of the
+    cost gives δ √c, so gain changes that J cannot see are not counted."""
+    dK, dL = g.K - K, g.L - L
+    dec = float(np.trace(g.S22 @ dK @ g.W @ dK.T)) + float(np.trace(g.R_tilde @ dL @ g.M @ dL.T))
+    return float(np.sqrt(max(dec, 0.0) / cost)) if cost > 0 else (0.0 if dec <= 0 else float("inf"))
 
 
-def _update_change(g: _Update, K, L) -> float:
-    """max(relative ΔK, relative ΔL) of the update ``g`` from (K, L), in the cost's metric."""
-    dK = _change(K, g.K, g.S22, g.W)
-    dL = _change(L.T, g.L.T, g.M, g.R_tilde)   # tr(R̃ ΔL M ΔL') = tr(M ΔL' R̃ ΔL)
-    return max(dK, dL)
+HALVINGS = 20   # a step along an update is halved at most this often (to 2^-20) before the next is tried
+FALLBACKS = 3   # corrections with cutoffs 10³, 10⁶, 10⁹ times wider, tried when the update gives no step
 
 
-import os
-EXTRAPOLATE = float(os.environ.get('EXTRAP', '1'))
-HALVINGS = 30   # a step along the update is halved at most this often (to 2^-30) before giving up
+def _search(sys, K, L, dK, dL, cost, V_blocks, halvings: int):
+    """The longest step 1, 1/2, … 2^-halvings along (dK, dL) that does not raise the cost:
+    (K, L, P, S, J) there, or None."""
+    step = 1.0
+    for _ in range(halvings + 1):
+        Kc, Lc = K + step * dK, L + step * dL
+        try:
+            Pc, Sc, cc, _ = steady_state(sys, Kc, Lc, V_blocks)
+            if cc <= cost:
+                return Kc, Lc, Pc, Sc, cc
+        except NotMeanSquareStable:
+            pass
+        step /= 2
+    return None
 
 
 def solve_infinite_horizon(A, B, Q, R, U, *, C, D, Z=None, tau=None, F=None, Y=None, G=None,
@@ -314,39 +324,26 @@ def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter):
     K, L, (P, S, cost, _) = stable_start(sys, K, L, V_blocks)
     dJ = change = float("inf")
     for it in range(1, max_iter + 1):
-        g = _gains(sys, P, S, R, tol, full=True, K0=K, L0=L)
-        change = _update_change(g, K, L)
-        dK, dL = g.K - K, g.L - L
-        step, found = 1.0, False
-        for _ in range(HALVINGS + 1):
-            Kc, Lc = K + step * dK, L + step * dL
-            try:
-                Pc, Sc, cc, _ = steady_state(sys, Kc, Lc, V_blocks)
-                found = cc <= cost
-            except NotMeanSquareStable:
-                pass
-            if found or change < gain_tol:   # a converged update is not searched below step 1
+        g = _gains(sys, P, S, R, tol, full=True)
+        change = _update_change(g, K, L, cost)
+        # a converged update is tried at step 1 only: below that the cost changes at rounding level
+        new = _search(sys, K, L, g.K - K, g.L - L, cost, V_blocks, 0 if change < gain_tol else HALVINGS)
+        for k in range(1, FALLBACKS + 1):
+            if new is not None or change < gain_tol:
                 break
-            step /= 2
-        if found and step == 1.0:   # extrapolate along the update while the cost keeps falling
-            while step < EXTRAPOLATE:
-                try:
-                    Pe, Se, ce, _ = steady_state(sys, K + 2 * step * dK, L + 2 * step * dL, V_blocks)
-                except NotMeanSquareStable:
-                    break
-                if not ce < cc:
-                    break
-                step *= 2
-                Kc, Lc, Pc, Sc, cc = K + step * dK, L + step * dL, Pe, Se, ce
-        if found:
-            dJ = (cost - cc) / cost
-            K, L, P, S, cost = Kc, Lc, Pc, Sc, cc
+            # the update overshoots along directions where M or S22 is nearly singular (its model
+            # of J ignores how P moves there): freeze those and take the rest, a descent direction
+            c = _gains(sys, P, S, R, tol * 1e3 ** k, M_rcond=1e-15 * 1e3 ** k, K0=K, L0=L)
+            new = _search(sys, K, L, c[0] - K, c[1] - L, cost, V_blocks, HALVINGS)
+        if new is not None:
+            dJ = (cost - new[4]) / cost
+            K, L, P, S, cost = new
         elif change >= gain_tol:
             raise RuntimeError(
-                f"solve_infinite_horizon: no step along the stationarity update lowers the cost (J = {cost:.6g}; "
-                f"steps 1 … 2^-{HALVINGS} tried at iteration {it}) while it would still change the gains by "
-                f"{change:.3g} > gain_tol = {gain_tol:g}: the gains are not determined to gain_tol at this "
-                "precision; raise gain_tol")
+                f"solve_infinite_horizon: no step lowers the cost (J = {cost:.6g} at iteration {it}; steps down to "
+                f"2^-{HALVINGS} along the stationarity update and {FALLBACKS} frozen-direction corrections) while "
+                f"the update would still change the gains by {change:.3g} > gain_tol = {gain_tol:g}: the gains are "
+                "not determined to gain_tol at this precision; raise gain_tol")
         else:
             dJ = 0.0
         if change < gain_tol and dJ < tol:

@@ -2,7 +2,7 @@
 4-N push to the right for 70 ms early in a 10-cm forward reach of the two-link arm. A narrow
 target makes the controller bring the hand back to the line; a wide bar tolerates lateral
 error, so the optimal controller leaves it where the pulse put it (the minimum intervention
-principle, Todorov & Jordan 2002).    python scripts/examples/narrow_vs_wide.py [TRIALS]
+principle, Todorov & Jordan 2002).    python scripts/examples/narrow_vs_wide.py [--trials N]
 """
 import sys
 
@@ -23,4 +23,4 @@ def main(trials=100, seed=0):
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 100)
+    main(int(sys.argv[sys.argv.index("--trials") + 1]) if "--trials" in sys.argv else 100)

@@ -1,7 +1,7 @@
 """Your own plant: a planar three-link arm (shoulder, elbow, wrist) written here as MJCF — joints,
 plain motors and a hand site, nothing else — reaching 10 cm forward in 0.5 s on MuJoCo. mjofc
 adds the sensors and muscle filters (and says so), states the costs in task space and solves
-them by iterative LQG along the mean path.    python scripts/examples/three_link_reach.py [TRIALS]
+them by iterative LQG along the mean path.    python scripts/examples/three_link_reach.py [--trials N]
 """
 import sys
 import tempfile
@@ -36,4 +36,4 @@ def main(trials=100, seed=0):
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 100)
+    main(int(sys.argv[sys.argv.index("--trials") + 1]) if "--trials" in sys.argv else 100)

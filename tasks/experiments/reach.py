@@ -18,13 +18,18 @@ Cost (dimensionless; every weight below is relative to the target term):
 * **posture** (rad⁻², m⁻² for slide joints): ``posture`` × the mean over the movement of
   |q - q_start|². The task terms leave a redundant arm's null space (a three-link arm's
   wrist) to the effort alone, which barely curves it: the Gauss–Newton model of iterative LQG
-  is then nearly flat there and its steps overshoot. The default 1e-3 (a joint held 1 rad off
-  its start for the whole movement costs a thousandth of the target's edge) is enough for the
-  driver to converge in a few iterations; with 0 it converges slowly or not at all;
+  is then nearly flat there and its steps overshoot. With the default 0.1 (a joint held 1 rad
+  off its start for the whole movement costs a tenth of the target's edge) the driver
+  converges on the three-link arm of ``scripts/examples`` in a few iterations; with 0.01 it
+  needs about twenty; with 0 it drifts along the null space and warns that it has not
+  converged;
 * **effort** ((N·m)⁻² s⁻¹, N⁻² s⁻¹ for slide joints): ``effort`` × ∫|u|² dt, u the commanded
-  actuator forces: with the default 1e-3, commanding 10 N·m on one joint for 0.1 s costs as
-  much as the target's edge (a 10-cm reach in 0.5 s on the two-link arm needs peaks of about
-  2 N·m and costs about 0.003).
+  actuator forces: with the default 0.1, commanding 1 N·m on one joint for 1 s costs a tenth
+  of the target's edge. The default reach of the two-link arm (10 cm in 0.5 s, mean commands
+  peaking near 2 N·m) spends 0.22 of its expected cost of 0.49 on effort: accuracy is traded
+  against effort, the premise of the minimum intervention principle (Todorov & Jordan 2002).
+  A much cheaper effort (1e-3) makes a nearly effort-free controller that corrects every
+  deviation, wide target or not.
 
 The hand's position and velocity are nonlinear in the joint state; the cost uses their
 Gauss–Newton quadratic along the nominal path (:func:`mjofc.models.lqg_model.quantity_along_path`),
@@ -59,7 +64,8 @@ from ...models.plant_path import PathLinearizer, rest_path, rollout, site_path
 from ...models.sensors import MotorNoise, SensorModel
 from .reaching import Reach, _hold_steps, _n_points, _steps
 
-__all__ = ["TaskReach", "ReachSetup", "build", "setup", "solve_setup", "plan_metrics", "PlanMismatchWarning", "DEFAULTS", "WEIGHT_UNITS", "SENSOR_SD", "lateral"]
+__all__ = ["TaskReach", "ReachSetup", "build", "setup", "solve_setup", "plan_metrics", "PlanMismatchWarning",
+           "DEFAULTS", "WEIGHT_UNITS", "SENSOR_SD", "PATH_TOL", "COST_TOL", "PLAN_TOLERANCE"]
 
 #: The driver's convergence tolerances: the hand path (m) and the expected cost (relative).
 PATH_TOL, COST_TOL = 1e-4, 1e-4
@@ -71,12 +77,13 @@ DEFAULTS = dict(site="hand", target=(0.0, 0.1), duration=0.5, hold=0.1, target_s
                 posture=0.1, stop=100.0, effort=0.1, motor_noise=0.2, sensor_noise=1.0, delay=0.02,
                 model_noise=0.2, relinearize=30)
 
-#: The unit and scale of every weight (module docstring), shown by ``mjofc list``.
+#: The unit and scale of every weight (module docstring); the ``reach`` task's "Units:" section,
+#: which ``mjofc list`` shows, states the same.
 WEIGHT_UNITS = {
     "target_size": "(along, across) half-widths, m; position weight 1/h² (m⁻²): the target's edge costs 1",
     "stop": "s²/m² on the mean squared hand speed over the hold; 100: 0.1 m/s costs 1",
-    "posture": "rad⁻² on the mean squared joint deviation from the start posture",
-    "effort": "(N·m)⁻² s⁻¹ on ∫|u|² dt; 1e-3: 10 N·m for 0.1 s costs 1",
+    "posture": "rad⁻² on the mean squared joint deviation from the start posture (redundant arms)",
+    "effort": "(N·m)⁻² s⁻¹ on ∫|u|² dt; 0.1: 1 N·m for 1 s costs 0.1",
 }
 
 
@@ -243,10 +250,9 @@ def solve_setup(s: ReachSetup, **driver) -> TaskReach:
     """Solve ``s``: the driver (:func:`mjofc.controllers.ilqg.ilqg`, at most ``s.passes``
     iterations; ``driver``: its other arguments) or, with ``passes == 0``, the start-posture
     model once."""
-    result = None
+    result, path = None, (s.x0, s.u0)
     if s.passes == 0:
-        problem = s.linearize(s.x0, s.u0)
-        policy = s.design(problem)
+        policy = s.design(s.linearize(s.x0, s.u0))
     else:
         driver = dict(dict(path_tol=PATH_TOL, cost_tol=COST_TOL), **driver)
         metric = np.zeros((s.lqg0.n, s.lqg0.n))  # regularize the joint path, per rad²
@@ -254,19 +260,12 @@ def solve_setup(s: ReachSetup, **driver) -> TaskReach:
         metric[qb, qb] = np.eye(qb.stop - qb.start)
         result = ilqg(s.linearize, s.rollout, s.x0, s.u0, solve_fn=s.design, distance=s.distance,
                       metric=metric, const=s.lqg0.blocks["const"].start, max_iter=s.passes, **driver)
-        problem, policy = result.design_problem, result.policy
-    lqg = s.linearize.model_of(problem)
-    s.linearize.forget()
+        path, policy = result.design_path, result.policy
+    lqg = s.linearize.model(*path)  # the internal model: the plant along the path the policy was solved on
     q_end = s.lqg0.lin.qpos0 + policy.x_mean[-1, s.lqg0.blocks["qpos"]]
     return TaskReach(model=s.model, lqg=lqg, policy=policy, start=s.start, target=s.goal, q_target=q_end,
                      world_targets=s.goal[None], site=s.site, axes=s.axes, half_widths=s.half_widths,
                      plan=s.hand_path(policy.x_mean), ilqg=result, notes=s.notes, weights=s.weights)
-
-
-def lateral(reach: TaskReach, path) -> np.ndarray:
-    """Signed lateral position (m, to the right of the motion) of hand path(s) ``path`` (..., 3)
-    relative to the straight line from the start to the target."""
-    return (np.asarray(path, float) - reach.start) @ reach.axes[1]
 
 
 def _offset(value) -> np.ndarray:
@@ -321,6 +320,7 @@ def plan_metrics(reach, result) -> dict:
         warnings.warn(PlanMismatchWarning(
             f"the MuJoCo mean hand path departs from the plan by {1e3 * d[k]:.1f} mm at t = {result.t[k]:.3f} s "
             f"(more than {1e3 * PLAN_TOLERANCE:g} mm beyond 3 s.e.): the controller's linear model does not describe "
-            f"this movement" + ("" if run is None or run.converged else " (iterative LQG did not converge)")),
+            f"this movement" + (" (relinearize=0: the start-posture model only)" if run is None else
+                                "" if run.converged else " (iterative LQG did not converge)")),
             stacklevel=2)
     return out

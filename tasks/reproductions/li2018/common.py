@@ -1,5 +1,6 @@
 r"""What every figure of Li, Mazzoni, Song & Qian 2018 shares: the parameters, the one policy
-per plant, the conditions, the batched simulation and the single-trial measures.
+per plant, the conditions, the batched simulation, the single-trial measures and the
+statistics the claims are judged by.
 
 Parameters (paper, appendix; plants from :mod:`mjofc.models.li2018`): dt = 1 ms (Euler);
 single-joint arm, hand position = 0.35 m · θ; modality 0 vision (τ = 100 ms), 1 proprioception
@@ -11,28 +12,39 @@ Choices (the paper leaves them open):
   speed stays below 0.05 m/s for 40 ms — the start of that quiet window
   (:func:`mjofc.tasks.analysis.submovements.movement_duration`). Trials that never settle in the window
   count as slower than the window (duration = +inf).
-* Mean-velocity peaks: local maxima of the mean velocity above 5 % of its peak with a
-  prominence of at least 1 % of the peak (a guard against Monte-Carlo wiggles: the s.e. of the
-  1,000-trial mean velocity is < 0.3 % of the peak). A *plateau* ("shoulder") is a local
-  maximum of the mean acceleration while the hand still decelerates (a < 0, before the velocity
-  first returns to zero), with a prominence of at least 5 % of the peak deceleration.
+* Peaks and plateaus of a mean velocity profile (Figs 4–6): a *peak* is a local maximum of
+  the trial-mean velocity; a *plateau* ("shoulder") is a local maximum of the trial-mean
+  acceleration while the hand still decelerates (a < 0, between the velocity peak and the
+  velocity's first return to zero) — the speed's second derivative turning from + to − in the
+  deceleration phase, which a single smooth peak never shows. The acceleration is the plant's
+  own state (θ̈), averaged over trials, not a difference quotient of the mean velocity. Either
+  counts when its prominence exceeds :data:`SE_CRITERION` (3) standard errors of the trial
+  mean (the largest s.e. of the mean velocity over the window, of the mean acceleration over
+  the deceleration phase): a feature the Monte-Carlo noise of the average cannot make.
+
+Statistics (the claims' criteria): a difference "holds" when it exceeds 3 standard errors;
+two values are "similar" when they differ by less than 3 s.e. The s.e. of a mean is
+s/√n; that of a standard deviation the delta-method s·√((κ − 1)/(4n)) (κ the sample
+kurtosis; :func:`sd_se`).
 """
 
 from __future__ import annotations
 
 import hashlib
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 from scipy.signal import find_peaks
+from scipy.stats import kurtosis
 
 from ....controllers.infinite_horizon import InfiniteHorizonPolicy, simulate_sde, solve_infinite_horizon
 from ....models import li2018 as li
 from ...analysis import submovements as sm
 from ...outputs.executor import run_map
 from ...sim.li_mujoco import point_mass_plant, run_li_mujoco, single_joint_plant
-from .. import Claim
+from .. import Claim, check
 
 # --- parameters (Li et al. 2018, appendix and §2; choices in the module docstring) -----------
 DT = 1e-3                      # s, Euler step (appendix)
@@ -45,9 +57,7 @@ ENDPOINT_TIME = 1.0            # s, Fig. 1b end points
 SPEED_THRESHOLD = 0.05         # m/s, single-trial duration criterion (§2.1)
 HOLD = 0.040                   # s
 N_SAMPLES = 20                 # sample trials drawn in the figures
-PEAK_HEIGHT = 0.05             # local maxima above 5 % of the peak
-PEAK_PROMINENCE = 0.01         # ... standing out by 1 % of the peak
-SHOULDER_PROMINENCE = 0.05     # plateau: acceleration bump of 5 % of the peak deceleration
+SE_CRITERION = 3.0             # standard errors: a difference, a peak or a plateau counts above it
 
 POLICY_LOG: list = []          # (condition, id(policy), fingerprint) per in-process simulation
 
@@ -103,13 +113,13 @@ def target_position(cond: Condition, t: np.ndarray, start_distance: float) -> np
 # --- simulate --------------------------------------------------------------------------------
 def _simulate_condition(args):
     """Trials of one condition (module level: picklable). ``keep="arm"``: hand error
-    e = F·θ (hand − target, m) and velocity F·θ̇ (trials, T+1); ``"mean"``: the trial mean of
-    the plant's first four entries (T+1, 4)."""
+    e = F·θ (hand − target, m), velocity F·θ̇ (m/s) and acceleration F·θ̈ (m/s²), each
+    (trials, T+1); ``"mean"``: the trial mean and s.d. of the plant's first four entries (T+1, 4)."""
     pol, cond, trials, seed, keep, plant = args
     POLICY_LOG.append((cond.name, id(pol), fingerprint(pol)))
     gates = [tuple(g) for g in cond.gates]
     jumps = [(t, np.asarray(d, float)) for t, d in cond.jumps]
-    e, v, total, squares = [], [], 0.0, 0.0
+    e, v, a_, total, squares = [], [], [], 0.0, 0.0
     for c, a in enumerate(range(0, trials, CHUNK)):
         b = min(trials, a + CHUNK)
         rng = np.random.default_rng([*seed, c])
@@ -123,13 +133,14 @@ def _simulate_condition(args):
         if keep == "arm":
             e.append(F * tr.x[:, :, 0])
             v.append(F * tr.x[:, :, 1])
+            a_.append(F * tr.x[:, :, 2])
         else:
             total = total + tr.x[:, :, :4].sum(0)
             squares = squares + (tr.x[:, :, :4] ** 2).sum(0)
         del tr
     out = {"fingerprint": fingerprint(pol), "name": cond.name}
     if keep == "arm":
-        out.update(e=np.concatenate(e), v=np.concatenate(v))
+        out.update(e=np.concatenate(e), v=np.concatenate(v), a=np.concatenate(a_))
     else:
         mean = total / trials
         out.update(mean=mean, sd=np.sqrt(np.maximum(squares / trials - mean ** 2, 0.0) * trials / (trials - 1)))
@@ -145,9 +156,10 @@ def simulate_conditions(pol, conds, trials: int, seeds, *, keep: str = "arm", qu
 
 
 def fingerprint_claim(fps) -> Claim:
-    """The claim that one (K, L) drove every condition: one distinct fingerprint."""
+    """That one (K, L) drove every condition: one distinct fingerprint. A check, not a reproduced
+    claim: :func:`policy` is cached, so it holds by construction unless the software breaks."""
     fps = sorted(set(fps))
-    return Claim("one policy (K, L), solved once, drives every condition", len(fps) == 1,
+    return check("one policy (K, L), solved once, drives every condition", len(fps) == 1,
                  f"{len(fps)} distinct (K, L) fingerprint(s): {', '.join(fps)}")
 
 
@@ -169,18 +181,48 @@ def end_at_duration(e: np.ndarray, dur: np.ndarray) -> np.ndarray:
     return e[np.arange(e.shape[0]), k]
 
 
-def velocity_features(v: np.ndarray) -> dict:
-    """Peaks and plateaus (shoulders) of a mean velocity profile (module docstring)."""
-    vmax = float(v.max())
-    peaks, _ = find_peaks(v, height=PEAK_HEIGHT * vmax, prominence=PEAK_PROMINENCE * vmax)
-    a = np.gradient(v, DT)
-    main = int(np.argmax(v))
-    back = np.flatnonzero(v[main:] <= 0)
-    end = main + (int(back[0]) if back.size else v.size - main)
-    decel = max(-float(a[main:end].min()), 1e-12) if end > main else 1e-12
-    bumps, _ = find_peaks(a[main:end], prominence=SHOULDER_PROMINENCE * decel)
-    shoulders = [int(main + b) for b in bumps if a[main + b] < 0]
-    return {"peaks": [int(p) for p in peaks], "shoulders": shoulders, "peak_velocity": vmax}
+def mean_se(x) -> tuple[float, float]:
+    """Mean of the finite values of ``x`` and its standard error s/√n."""
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    return float(x.mean()), float(x.std(ddof=1) / math.sqrt(x.size))
+
+
+def sd_se(x) -> tuple[float, float]:
+    """Sample s.d. of ``x`` and its delta-method standard error s·√((κ − 1)/(4n)), κ the sample
+    kurtosis (s/√(2n) for a normal sample)."""
+    x = np.asarray(x, float)
+    s = float(x.std(ddof=1))
+    return s, s * math.sqrt(max(float(kurtosis(x, fisher=False)) - 1.0, 0.0) / (4 * x.size))
+
+
+def z_score(a: tuple, b: tuple) -> float:
+    """(a − b) in standard errors of the difference, for independent estimates (value, s.e.)."""
+    return float((a[0] - b[0]) / math.hypot(a[1], b[1]))
+
+
+def velocity_features(v: np.ndarray, a: np.ndarray) -> dict:
+    """Peaks and plateaus (shoulders) of the trial-mean velocity (module docstring) from
+    single-trial velocities ``v`` and accelerations ``a`` (trials, T+1)."""
+    n = v.shape[0]
+    vm, am = v.mean(0), a.mean(0)
+    v_se = float(v.std(0, ddof=1).max()) / math.sqrt(n)
+    peaks, props = find_peaks(vm, prominence=SE_CRITERION * v_se)
+    main = int(np.argmax(vm))
+    back = np.flatnonzero(vm[main:] <= 0)
+    end = main + (int(back[0]) if back.size else vm.size - main)
+    shoulders, a_se = [], 0.0
+    if end - main > 2:
+        a_se = float(a[:, main:end].std(0, ddof=1).max()) / math.sqrt(n)
+        bumps, _ = find_peaks(am[main:end], prominence=SE_CRITERION * a_se)
+        shoulders = [int(main + b) for b in bumps if am[main + b] < 0]
+    return {"peaks": [int(p) for p in peaks], "shoulders": shoulders, "peak_velocity": float(vm.max()),
+            "velocity_se": v_se, "acceleration_se": a_se}
+
+
+def single_smooth_peak(f: dict) -> bool:
+    """One peak and no plateau (:func:`velocity_features`)."""
+    return len(f["peaks"]) == 1 and not f["shoulders"]
 
 
 def ordered(xs) -> bool:

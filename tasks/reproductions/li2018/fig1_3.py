@@ -16,11 +16,17 @@ Choices (the paper leaves them open):
   :mod:`.common`), the end point of a pointing movement as Beaubaton & Hay measured it; the
   1-s end points are Fig. 1b's (``endpoint_sd_{condition}``). Trials that never settle use the
   window's last sample. The same groups at 1 s are reported beside them
-  (``endpoint_sd_gap_{fast,slow}_at_1s``): there the gap does *not* shrink for slow trials
-  (1,000 trials, seeds 0/1: fast 3.96/4.01 mm, slow 4.58/4.31 mm), at the movement end it does
-  (fast 15.0/15.5 mm, slow 9.6/8.3 mm). The grouping itself puts 10 % of the trials below
-  0.45 s and 40 % above 0.6 s at 0.5 m (the paper: "about a quarter" each, which a 0.35-m reach
-  gives; the end-point claim holds there too).
+  (``endpoint_sd_gap_{fast,slow}_at_1s``).
+
+Claims (criteria in :mod:`.common`: 3 standard errors): terminal vision more accurate than
+initial vision; terminal ≈ full and initial ≈ none (no difference of 3 s.e.); and, as a
+departure, Fig. 3's smaller gap for slow trials. At 0.5 m the grouping puts ≈ 9 % of the
+trials below 0.45 s and ≈ 40 % above 0.6 s (the paper: "about a quarter" each), so the fast
+groups hold ≈ 80–110 trials per condition and their s.d. has a ≈ 13 % s.e. The gap is smaller
+for slow trials in the point estimate, but the difference of the gaps is 1.4 s.e. in the
+default run (1,000 trials, seed 0: fast 11.9 ± 1.5 mm, slow 9.7 ± 0.5 mm; seeds 1–4: 2.9, 2.9,
+0.9, 4.6 s.e.), and at 1 s it goes the other way (−2.1 s.e.). The departure records that the
+difference does not reach 3 s.e. either way (``endpoint_sd_gap_difference_se`` in (−3, 3)).
 """
 
 from __future__ import annotations
@@ -28,9 +34,9 @@ from __future__ import annotations
 import numpy as np
 
 from ....controllers.infinite_horizon import expected_path
-from .. import Claim, reproduction
-from .common import (ARM_DISTANCE, DT, ENDPOINT_TIME, F, VISION, Condition, arm_state, durations, end_at_duration,
-                     fingerprint, fingerprint_claim, policy, simulate_conditions)
+from .. import departure, paper, reproduction
+from .common import (ARM_DISTANCE, DT, ENDPOINT_TIME, F, SE_CRITERION, VISION, Condition, arm_state, durations,
+                     end_at_duration, fingerprint, fingerprint_claim, policy, sd_se, simulate_conditions, z_score)
 from .figures import plot_fig1, plot_fig2, plot_fig3
 
 # --- parameters (Li et al. 2018, §2.1; choices in the module docstring) ----------------------
@@ -59,6 +65,10 @@ def _mm(x):
     return "n/a" if x is None else f"{1e3 * x:.2f}"
 
 
+def _z(x):
+    return "n/a" if x is None else f"{x:.2f}"
+
+
 @reproduction("li2018-fig1-3", title="Initial vs terminal vision with one policy (Figs 1–3)",
               source="Li, Mazzoni, Song & Qian 2018, §2.1, Figs 1–3 (Beaubaton & Hay 1986)", trials=1000, plants=("linear", "mujoco"))
 def fig1_3(ctx):
@@ -82,16 +92,28 @@ def fig1_3(ctx):
     groups = {"fast": {c: dur[c] < FAST_MAX for c in VISION_CONDITIONS},
               "slow": {c: dur[c] > SLOW_MIN for c in VISION_CONDITIONS}}
     metrics = {f"endpoint_sd_{c}": sd[c] for c in VISION_CONDITIONS}
+    gap_se = {}
     for g, sel in groups.items():
         for suffix, pts in (("", stop), ("_at_1s", end)):
-            gsd = {c: float(pts[c][sel[c]].std(ddof=1)) if sel[c].sum() > 2 else float("nan")
+            gsd = {c: sd_se(pts[c][sel[c]]) if sel[c].sum() > 2 else (float("nan"), float("nan"))
                    for c in VISION_CONDITIONS}
-            gap = (gsd["initial"] + gsd["none"]) / 2 - (gsd["terminal"] + gsd["full"]) / 2
+            gap = (gsd["initial"][0] + gsd["none"][0]) / 2 - (gsd["terminal"][0] + gsd["full"][0]) / 2
+            gap_se[g + suffix] = (float(gap), float(np.sqrt(sum(x[1] ** 2 for x in gsd.values())) / 2))
             metrics[f"endpoint_sd_gap_{g}{suffix}"] = float(gap) if np.isfinite(gap) else None
             for c in VISION_CONDITIONS:
-                metrics[f"endpoint_sd_{g}_{c}{suffix}"] = gsd[c] if np.isfinite(gsd[c]) else None
+                metrics[f"endpoint_sd_{g}_{c}{suffix}"] = gsd[c][0] if np.isfinite(gsd[c][0]) else None
         for c in VISION_CONDITIONS:
             metrics[f"n_{g}_{c}"] = int(sel[c].sum())
+    # the statistics behind the claims (module docstring): s.e. of each s.d., differences in s.e.
+    sd_err = {c: sd_se(end[c]) for c in VISION_CONDITIONS}
+    metrics["endpoint_sd_se"] = {c: sd_err[c][1] for c in VISION_CONDITIONS}
+    metrics["endpoint_sd_difference_se"] = {
+        f"{a}-{b}": z_score(sd_err[a], sd_err[b])
+        for a, b in (("initial", "terminal"), ("terminal", "full"), ("initial", "none"))}
+    for suffix in ("", "_at_1s"):
+        z = z_score(gap_se["fast" + suffix], gap_se["slow" + suffix])
+        metrics[f"endpoint_sd_gap_difference_se{suffix}"] = float(z) if np.isfinite(z) else None
+        metrics[f"endpoint_sd_gap_se{suffix}"] = {g: gap_se[g + suffix][1] for g in groups}
     n_all = sum(len(d) for d in dur.values())
     metrics.update(
         distance_m=ARM_DISTANCE, half_path_time_s=half,
@@ -108,23 +130,43 @@ def fig1_3(ctx):
     plot_fig2(ctx, t, sd_t, half)
     plot_fig3(ctx, stop, end, groups, FAST_MAX, SLOW_MIN)
 
-    # claims. "≈": within 20 % (the paired conditions differ by a few per cent, the pairs
-    # two-fold; the s.e. of one s.d. from 1,000 trials is 2.2 %); "<": the better pair's worse
-    # member below the worse pair's better member.
-    close = lambda a, b: abs(a - b) / max(a, b) < 0.20  # noqa: E731
-    good, bad = (sd["terminal"], sd["full"]), (sd["initial"], sd["none"])
+    # claims (criteria: module docstring and :mod:`.common`)
+    zd = metrics["endpoint_sd_difference_se"]
+    z_gap = metrics["endpoint_sd_gap_difference_se"]
+    sds = "s.d. at 1 s (mm): " + ", ".join(f"{c} {1e3 * sd[c]:.2f} ± {1e3 * sd_err[c][1]:.2f}" for c in VISION_CONDITIONS)
     claims = [
-        Claim("end-point s.d.: terminal ≈ full < initial ≈ none (Fig. 1b)",
-              close(*good) and close(*bad) and max(good) < min(bad),
-              "s.d. at 1 s (mm): " + ", ".join(f"{c} {1e3 * sd[c]:.2f}" for c in VISION_CONDITIONS)),
-        Claim("the initial/none minus terminal/full gap in end-point s.d. is smaller for slow trials (Fig. 3; "
-              "end points at each trial's movement end)",
-              metrics["endpoint_sd_gap_slow"] is not None and metrics["endpoint_sd_gap_fast"] is not None
-              and metrics["endpoint_sd_gap_slow"] < metrics["endpoint_sd_gap_fast"],
-              f"gap fast {_mm(metrics['endpoint_sd_gap_fast'])} mm ({metrics['fraction_fast']:.0%} of trials), "
-              f"slow {_mm(metrics['endpoint_sd_gap_slow'])} mm ({metrics['fraction_slow']:.0%} of trials); "
-              f"at 1 s instead: fast {_mm(metrics['endpoint_sd_gap_fast_at_1s'])}, "
-              f"slow {_mm(metrics['endpoint_sd_gap_slow_at_1s'])} mm (module docstring)"),
+        paper("end-point s.d.: terminal vision more accurate than initial vision (Fig. 1b)",
+              zd["initial-terminal"] > SE_CRITERION,
+              f"{sds}; initial − terminal = {zd['initial-terminal']:.1f} s.e.",
+              quote="the terminal-vision condition was more accurate than the initial-vision condition",
+              where="Fig. 1b caption; §2.1",
+              criterion="end-point s.d. at 1 s, initial minus terminal, more than 3 standard errors "
+                        "(delta-method s.e. of each s.d.)"),
+        paper("end-point s.d.: terminal similar to full vision, initial similar to no vision (Fig. 1b)",
+              abs(zd["terminal-full"]) < SE_CRITERION and abs(zd["initial-none"]) < SE_CRITERION,
+              f"{sds}; terminal − full = {zd['terminal-full']:+.1f} s.e., initial − none = {zd['initial-none']:+.1f} s.e.",
+              quote="the terminal-and initial-vision conditions were similar to the full- and no-vision conditions, "
+                    "respectively",
+              where="Fig. 1b caption; §2.1",
+              criterion="each pair's end-point s.d. at 1 s differ by less than 3 standard errors of the difference "
+                        "(no difference detectable at the run's trial count)"),
+        departure("the initial/none minus terminal/full gap in end-point s.d. is smaller for slow trials (Fig. 3; "
+                  "end points at each trial's movement end)",
+                  z_gap is not None and z_gap > SE_CRITERION,
+                  f"gap fast {_mm(metrics['endpoint_sd_gap_fast'])} ± {_mm(gap_se['fast'][1])} mm "
+                  f"({metrics['fraction_fast']:.0%} of trials), slow {_mm(metrics['endpoint_sd_gap_slow'])} ± "
+                  f"{_mm(gap_se['slow'][1])} mm ({metrics['fraction_slow']:.0%} of trials): difference "
+                  f"{_z(z_gap)} s.e.; at 1 s instead: fast "
+                  f"{_mm(metrics['endpoint_sd_gap_fast_at_1s'])}, slow {_mm(metrics['endpoint_sd_gap_slow_at_1s'])} mm "
+                  f"({_z(metrics['endpoint_sd_gap_difference_se_at_1s'])} s.e.)",
+                  quote="the differences in end-point accuracy between the initial/no-vision conditions and the "
+                        "terminal/full vision conditions were smaller for the slow trials",
+                  where="Fig. 3; §2.1",
+                  reason="the slow trials' gap is the smaller one in the point estimate, but the fast groups are small "
+                         "(≈ 9 % of the trials at the 0.5-m reach, not the paper's quarter), so the difference of "
+                         "the gaps stays within 3 s.e. at 1,000 trials (seed 0: 1.4 s.e.; seeds 1–4: 2.9, 2.9, 0.9, "
+                         "4.6); at 1 s it is −2.1 s.e. (module docstring)",
+                  measured=z_gap if z_gap is not None else float("nan"), expected=(-SE_CRITERION, SE_CRITERION)),
         fingerprint_claim([r["fingerprint"] for r in res]),
     ]
     return metrics, claims

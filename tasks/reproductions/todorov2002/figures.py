@@ -36,7 +36,7 @@ def final_scatter(ax, xf, direction, title, line=None):
         ax.plot(pts[:, 0], pts[:, 1], "-", color="tab:blue", lw=1, label="zero task error")
     te = np.outer([-1, 1], direction) * span + mean * 100
     ax.plot(te[:, 0], te[:, 1], "--", color="tab:red", lw=1.5, label="task-error direction")
-    ax.set_aspect("equal")
+    ax.set_aspect("equal", adjustable="datalim")  # equal scales, the box filling its panel
     ax.set_xlabel("$X_1$ (cm)")
     ax.set_ylabel("$X_2$ (cm)")
     ax.set_title(title)
@@ -91,7 +91,9 @@ def plot_fig1(finals: dict, p: dict, metrics: dict):
         ax.set_xlim(-1.5, 3.5), ax.set_ylim(-1.5, 3.5), ax.set_aspect("equal")
         ax.set_xlabel("$x_1$"), ax.set_ylabel("$x_2$")
     axes[0].legend(fontsize=7, loc="upper right")
-    fig.suptitle("Fig. 1: the optimal law lets variability grow in the redundant direction")
+    n = len(next(iter(finals.values())))
+    fig.suptitle(f"Fig. 1: the optimal law lets variability grow in the redundant direction ({n} trials per law; "
+                 f"{min(n, 2000)} shown)")
     return fig
 
 
@@ -99,7 +101,7 @@ def plot_final_point(x, x_mean, pos, dt, xf, direction, scatter_title, title):
     """Sims 1–2 (Fig. 2a): 30 trials' positions x (trials, N, n) with the mean path x_mean
     (N, n) (position indices ``pos``), and the final states xf (trials, 2)."""
     plt = _plt()
-    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(10, 4.4))
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(10, 4.4), layout="constrained")
     t = np.arange(x_mean.shape[0]) * dt * 1000
     for i, c in zip(pos, ("tab:blue", "tab:orange")):
         ax0.plot(t, x[:30, :, i].T * 100, color=c, lw=0.5, alpha=0.5)
@@ -117,7 +119,7 @@ def plot_fig2b(metrics: dict, names, trials: int):
     labels = {"motor_noise": "motor noise $\\sigma_u$", "sensory_noise": "sensory noise $\\sigma_s$",
               "delay_ms": "sensory delay (ms)", "effort": "effort penalty r",
               "movement_time_ms": "movement time (ms)"}
-    fig, axes = plt.subplots(3, len(names), figsize=(15, 8), sharey="row")
+    fig, axes = plt.subplots(3, len(names), figsize=(15, 8), sharey="row", layout="constrained")
     for j, name in enumerate(names):
         x = metrics[f"{name}_values"]
         for i, (q, ylab, scale) in enumerate((("bias", "bias (cm)", 100), ("aspect_ratio", "aspect ratio", 1),
@@ -133,10 +135,19 @@ def plot_fig2b(metrics: dict, names, trials: int):
     return fig
 
 
+def _paths_and_variance():
+    """Two wide path panels stacked on the left (equal axes of a long, flat path) and the
+    variance profiles on the right, spanning both."""
+    plt = _plt()
+    fig = plt.figure(figsize=(14, 6.4), layout="constrained")
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.45, 1])
+    top = fig.add_subplot(gs[0, 0])
+    return fig, [top, fig.add_subplot(gs[1, 0], sharex=top), fig.add_subplot(gs[:, 1])]
+
+
 def plot_sim3(m, A, B, extra, start, targets, paper_ms, trials, title):
     """Sim 3 (Fig. 3a): conditions A and B (paths, extra targets) and their variance profiles."""
-    plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.3), gridspec_kw=dict(width_ratios=[1, 1, 1.2]))
+    fig, axes = _paths_and_variance()
     times = ", ".join(f"{t:.0f}" for t in m["passage_times_ms"])
     paths_panel(axes[0], A, start, targets, f"A: passage {times} ms (paper {', '.join(map(str, paper_ms))})")
     paths_panel(axes[1], B, start, targets, "B: 16 extra targets on A's mean path", extra=extra)
@@ -145,14 +156,13 @@ def plot_sim3(m, A, B, extra, start, targets, paper_ms, trials, title):
     axes[2].set_ylim(bottom=0)
     axes[2].legend(fontsize=8)
     axes[2].set_title(f"variance along the path ({trials} trials; dots: A's via points)", fontsize=9)
-    fig.suptitle(title)
+    fig.suptitle(f"{title} ({trials} trials per condition; 20 paths shown)")
     return fig
 
 
 def plot_sim4(conds, start, targets, conditions, trials):
     """Sim 4 (Fig. 3b): the two small-target conditions' paths and all variance profiles."""
-    plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.3), gridspec_kw=dict(width_ratios=[1, 1, 1.2]))
+    fig, axes = _paths_and_variance()
     colors = {"1 small": "tab:blue", "2 small": "tab:red", "equal": "0.5"}
     for ax, (name, j) in zip(axes[:2], conditions.items()):
         sizes = np.full(len(targets), 90.0)
@@ -163,7 +173,8 @@ def plot_sim4(conds, start, targets, conditions, trials):
     axes[2].set_ylim(bottom=0)
     axes[2].legend(fontsize=8)
     axes[2].set_title(f"variance along the path ({trials} trials; dots: via points)", fontsize=9)
-    fig.suptitle("Sim 4 (Fig. 3b): variance is reduced at the small target and grows elsewhere")
+    fig.suptitle(f"Sim 4 (Fig. 3b): variance is reduced at the small target and grows elsewhere ({trials} trials per "
+                 "condition; 20 paths shown)")
     return fig
 
 
@@ -184,7 +195,7 @@ def plot_sim5_6(positions: dict, st: dict, metrics: dict, *, release_ms, window_
         ax.plot(*st[name]["mean_pos"].T, color=colors[name], lw=2)
         ax.plot(*release_at, "o", mfc="none", mec="tab:orange", ms=12, label="release region")
         ax.plot(*hand_start, "s", color="k", label="start")
-        ax.set_aspect("equal"), ax.set_xlabel("x (m)"), ax.set_ylabel("y (m)")
+        ax.set_aspect("equal", adjustable="datalim"), ax.set_xlabel("x (m)"), ax.set_ylabel("y (m)")
         ax.set_title(f"{name}: ball error {metrics[f'ball_error_{name}'] * 100:.1f} cm rms = bias "
                      f"{metrics[f'ball_bias_{name}'] * 100:.1f} ⊕ s.d. {metrics[f'ball_sd_{name}'] * 100:.1f} cm\n"
                      "(dots: hand at release)", fontsize=9)
@@ -227,5 +238,7 @@ def plot_sim5_6(positions: dict, st: dict, metrics: dict, *, release_ms, window_
     ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     ax.set_title("Sim 6 sensitivity: end variance and ball error\nagainst the tracking weight (not in the paper)",
                  fontsize=9)
-    fig.suptitle("Sims 5–6 (Fig. 4): throwing, task-optimal versus trajectory-tracking control")
+    n = next(iter(positions.values())).shape[0]
+    fig.suptitle(f"Sims 5–6 (Fig. 4): throwing, task-optimal versus trajectory-tracking control ({n} trials per "
+                 "controller; 20 paths shown; Fig. 4b panels exact)")
     return fig

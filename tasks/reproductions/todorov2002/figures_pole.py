@@ -29,7 +29,7 @@ def plot_sim7(st3, rank10, syn10, M_plant, dt, target_times, target_offsets, ran
     P = 0.3 * st3["jnt_mean"].shape[1]
     ax.plot(np.array(target_times) * 1000, P + np.array(target_offsets), "rs", ms=6, label="targets")
     ax.set_xlabel("time (ms)"), ax.set_ylabel("length / height (m)")
-    ax.set_title(f"a: M = 3, means and 95 % bands ({M_plant})", fontsize=10)
+    ax.set_title(f"a: M = 3, means and 95 % bands of {st3['trials']} trials ({M_plant} plant)", fontsize=10)
     ax.legend(fontsize=7, ncol=2)
     ax = axes[1]
     ax.step(t[:-1], rank10, where="post", color="k")
@@ -53,7 +53,7 @@ def plot_sim8(var_cm, sweep, levels):
     """Sim 8 (Fig. 6c, 6f right): variability by index and level (cm), the cost ratio and the
     observed / reshuffled end-effector variance against M (``sweep``: one dict per M)."""
     plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.4))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), layout="constrained")
     ax = axes[0]
     x = np.arange(5)
     for i, name in enumerate(levels):
@@ -66,19 +66,20 @@ def plot_sim8(var_cm, sweep, levels):
     ax.set_title("c: M = 2, variability by index (○ = minimum per level)", fontsize=10)
     Ms = [s["M"] for s in sweep]
     ax = axes[1]
-    ax.plot(Ms, [s["cost_optimal"] / s["cost_tracking"] for s in sweep], "ko-", label="literal targets")
+    ax.plot(Ms, [s["cost_optimal"] / s["cost_tracking"] for s in sweep], "ko-", label="tracker of the literal targets")
     ax.plot(Ms, [s["cost_optimal"] / s["cost_tracking_matched"] for s in sweep], "s--", color="0.5",
-            label="matched mean")
+            label="tracker whose mean matches the optimal mean\n(costs about the same: the literal tracker's\n"
+                  "fall is its mean mismatch)")
     ax.plot([1, 20], [0.9, 0.22], "r^", label="paper (M = 1, 20)")
-    ax.set_xlabel("M"), ax.set_ylabel("cost optimal / cost joint tracking"), ax.legend(fontsize=7)
-    ax.set_title("Sim 8: cost ratio (literal tracker; a tracker whose mean matches\n"
-                 "the task-optimal mean costs about the same: the fall is the mean mismatch)", fontsize=8)
+    ax.set_xlabel("M"), ax.set_ylabel("cost optimal / cost joint tracking")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
+    ax.set_title("Sim 8 (main text): cost ratio against M", fontsize=10)
     ax = axes[2]
     ax.plot(Ms, [1e4 * s["observed"] for s in sweep], "ko-", label="observed")
     ax.plot(Ms, [1e4 * s["reshuffled"] for s in sweep], "o--", color="0.5", label="reshuffled")
     ax.set_xlabel("M"), ax.set_ylabel("end-effector variance (cm²)"), ax.legend(fontsize=8)
     ax.set_title("f (right): redundancy exploitation vs M", fontsize=10)
-    fig.suptitle("Sim 8 (Fig. 6c, 6f right): controlled parameters and mechanical complexity")
+    fig.suptitle("Sim 8 (Fig. 6c, 6f right): controlled parameters and mechanical complexity (exact moments)")
     return fig
 
 

@@ -340,7 +340,8 @@ def sim8(ctx):
               quote=printed, where=where,
               criterion=f"rounds to the paper's 0.9 at its printed precision (0.85 ≤ ratio < 0.95); {exact}"),
         departure("cost ratio 0.22 at M = 20", rounds_to(r20, PAPER_RATIO[20], 2),
-                  f"{r20:.3f} (paper 0.22); with matched means 0.97 at every M",
+                  f"{r20:.3f} (paper 0.22); with matched means {ratio_m.min():.3f}–{ratio_m.max():.3f} over "
+                  f"M = {Mv[0]}–{Mv[-1]}",
                   quote=printed, where=where,
                   reason="The paper specifies the tracking controller only as one 'whose desired trajectory matched "
                          "the average joint trajectory'. Taken literally (targets = the task-optimal mean joint "
@@ -348,7 +349,8 @@ def sim8(ctx):
                          "its targets (tracking_mean_deviation_vs_M: 1.0 cm at M = 1 to 3.6 cm at M = 8), which is "
                          "what makes it costly: the ratio falls from 0.92 at M = 1 (paper 0.9) to 0.29 at M = 20. "
                          "With its targets adjusted until its mean matches (Suppl. §4's procedure, "
-                         "cost_ratio_vs_M_matched) the ratio is 0.97 at every M. The paper's 0.22 lies beyond both "
+                         "cost_ratio_vs_M_matched) the ratio is 0.97 at every M (0.968–0.972 over M = 1–20). The "
+                         "paper's 0.22 lies beyond both "
                          "readings; the construction behind it is not printed.",
                   measured=r20, expected=RATIO_M20_RECORDED),
         paper("observed < reshuffled end-effector variance for every M > 1, the gap growing with M",
