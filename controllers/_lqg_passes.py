@@ -17,7 +17,7 @@ re-associated so that the shared factors are computed once (A = A[t], K = K[t], 
     backward:  Sx A → B'(Sx A) and A'(Sx A);  Sx B → B'(Sx B) and (A'(Sx B)) L
                A'Sx (A - BL) = A'(Sx A) - (A'Sx B) L
                D_j' K'Se K D_j = (K D_j)' Se (K D_j)
-               tr(Se K Ω_ω K') = Σ (Se K) ∘ (K Ω_ω),  tr(M N) = Σ M ∘ N'
+               tr(Se K Ω_ω K') = Σ (Se K) ∘ (K Ω_ω),  tr(M N) = Σ M ∘ N' (a BLAS dot product)
                K H, K Ω_ω, K D_j for all t at once, before the recursion (K is fixed in the pass)
 
 No product relies on Σe or Sx being symmetric: their rounding asymmetry then decays as in
@@ -98,8 +98,8 @@ def backward_kernel(A, B, H, C, D, Wxi, Wom, Weta, Q, R, x1, S1, K):
     KD = np.zeros((D.shape[0], T, n, n))
     for j in range(D.shape[0]):
         KD[j] = (Kr @ D[j]).reshape(T, n, n)
-    WxiT = Wxi.T
-    WT = (Weta + Wxi).T
+    WxiT = np.ascontiguousarray(Wxi.T).ravel()
+    WT = np.ascontiguousarray((Weta + Wxi).T).ravel()
     L = np.zeros((T, m, n))
     Sx = Q[T].copy()
     Se = np.zeros((n, n))
@@ -107,25 +107,24 @@ def backward_kernel(A, B, H, C, D, Wxi, Wom, Weta, Q, R, x1, S1, K):
     for k in range(T - 1, -1, -1):
         Ak = A[k] if tv else A[0]
         # tr(Sx Ω_ξ) + tr(Se (K Ω_ω K' + Ω_η + Ω_ξ))
-        s += np.sum(Sx * WxiT) + np.sum((Se @ K[k]) * KWom[k]) + np.sum(Se * WT)
-        SxA = Sx @ Ak
-        SxB = Sx @ B
-        BSxA = B.T @ SxA
-        temp = R + B.T @ SxB
+        s += np.dot(Sx.ravel(), WxiT) + np.dot((Se @ K[k]).ravel(), KWom[k].ravel()) + np.dot(Se.ravel(), WT)
+        BSx = B.T @ Sx
+        BSxA = BSx @ Ak
+        temp = R + BSx @ B
         if C.shape[0] > 0:
             SS = Sx + Se
             for i in range(C.shape[0]):
                 temp = temp + C[i].T @ SS @ C[i]
         Lk = np.linalg.solve(temp, BSxA)
         L[k] = Lk
-        G = (Ak.T @ SxB) @ Lk
+        AtSx = Ak.T @ Sx
         AKH = Ak - KH[k]
-        newE = G + AKH.T @ Se @ AKH
-        Sx = Q[k] + Ak.T @ SxA - G
+        newE = AtSx @ B @ Lk + AKH.T @ Se @ AKH
+        Sx = Q[k] + AtSx @ (Ak - B @ Lk)
         for j in range(D.shape[0]):
             Sx = Sx + KD[j, k].T @ Se @ KD[j, k]
         Se = newE
-    cost = s + x1 @ Sx @ x1 + np.trace((Se + Sx) @ S1)
+    cost = s + np.dot(x1, Sx @ x1) + np.dot((Se + Sx).ravel(), np.ascontiguousarray(S1.T).ravel())
     return L, cost
 
 

@@ -108,11 +108,16 @@ class ILQGResult:
         return "\n".join(lines)
 
 
-def solve(problem: LQGProblem) -> FiniteHorizonPolicy:
-    """:func:`~mjofc.controllers.lqg.solve_finite_horizon` of an :class:`LQGProblem`."""
+def solve(problem: LQGProblem, rtol: float = 1e-10) -> FiniteHorizonPolicy:
+    """:func:`~mjofc.controllers.lqg.solve_finite_horizon` of an :class:`LQGProblem` to the
+    relative tolerance ``rtol`` (gains to 100 ``rtol``); one that does not meet it within the
+    solver's iterations is returned flagged ``converged=False`` (on a path far from the
+    optimum the iteration can stall at the rounding level), and :func:`ilqg` does not call a
+    path converged on such a solve."""
     p = problem
     return solve_finite_horizon(p.A, p.B, p.H, p.Q, p.R, p.x1, p.S1, C=tuple(p.C), D=tuple(p.D),
-                                process_cov=p.process_cov, sensor_cov=p.sensor_cov, internal_cov=p.internal_cov)
+                                process_cov=p.process_cov, sensor_cov=p.sensor_cov, internal_cov=p.internal_cov,
+                                rtol=rtol, on_max_iter="return")
 
 
 def expected_cost(policy: LinearPolicy, problem: LQGProblem) -> float:
@@ -232,7 +237,7 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
         policy, design, design_path, x, u, P, J = cand, P, (x, u), xc, uc, Pc, Jc
         history.append(ILQGIteration(it, J, dpath, alpha, tries, mu))
         _say(verbose, history[-1])
-        if alpha == 1.0 and dpath <= path_tol and rel <= cost_tol and mu == 0:
+        if alpha == 1.0 and dpath <= path_tol and rel <= cost_tol and mu == 0 and getattr(cand, "converged", True):
             converged = True
             message = (f"a full step changed the path by {dpath:.3g} <= path_tol {path_tol:g} and the cost by "
                        f"{rel:.3g} <= cost_tol {cost_tol:g} (relative) at iteration {it}")

@@ -381,6 +381,7 @@ def _iterate(problem: LQGProblem, *, max_iter: int, rtol: float, init: str, on_m
         if it == 1 and init == "open_loop":
             K_new = np.zeros_like(K_new)
         L_new, cost = backward(*arrays, K_new)
+        cost = float(cost)
         if not np.isfinite(cost):
             raise FloatingPointError(
                 f"expected cost became non-finite at iteration {it}; check that the problem is "

@@ -1,6 +1,8 @@
 """Infinite-horizon OFC (Li et al. 2018) against independent routes: scipy's continuous Riccati
 solvers, the Phillis (1985) equations, local optimality of the exact cost, and Euler–Maruyama."""
 
+import warnings
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -108,7 +110,12 @@ def test_Z_zero_gives_phillis():
     the same steady-state cost as the general stationarity conditions."""
     for y_scale in (0.0, 1.0):
         A, B, Q, R, U, kw = single_joint(Z_scale=0.0, Y_scale=y_scale)
-        pol = solve_infinite_horizon(A, B, Q, R, U, **kw)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            pol = solve_infinite_horizon(A, B, Q, R, U, **kw)
+        # gains that are stationary only to more than gain_tol are returned with a warning
+        stalled = [w for w in caught if issubclass(w.category, RuntimeWarning) and "policy.residual" in str(w.message)]
+        assert bool(stalled) == (pol.residual >= 1e-5), (pol.residual, [str(w.message) for w in caught])
         N = pol.A_star.shape[0]
         if y_scale == 0.0:
             X = scipy.linalg.solve_continuous_are(pol.A_star, pol.B_star, pol.Q_star + 1e-14 * np.eye(N), R)
@@ -128,7 +135,7 @@ def test_Z_zero_gives_phillis():
                 K, L = K + 0.5 * (Kn - K), L + 0.5 * (Ln - L)
                 if done:
                     break
-        print(f"Y scale {y_scale}: J = {pol.cost:.12e}, reference {J_ref:.12e}")
+        print(f"Y scale {y_scale}: J = {pol.cost:.12e}, reference {J_ref:.12e}, residual {pol.residual:.2g}")
         # the gains are not unique along directions of the estimate that never vary (a nearly
         # singular ⟨x̂*x̂*'⟩), so the costs are compared: equal to 1e-8 (the solver stops once a
         # step changes J by less than tol = 1e-10, so it may sit ~1e-10 above the limit)
@@ -230,16 +237,22 @@ def _base_plant(**over):
 def test_converged_means_the_gains_converged_not_just_the_cost():
     """Regression: ten iterations with a flat cost counted as converged while the gains still
     moved. With a loose cost tolerance and a tight gain tolerance, the returned gains must be a
-    fixed point of the stationarity conditions to gain_tol (scalar gains: the cost metric is the
-    plain relative change)."""
+    fixed point of the stationarity conditions to gain_tol. For scalar gains the solver's measure
+    is exact: √((R̃ ΔL² M + S22 ΔK² W) / J) < gain_tol."""
     A, B = np.array([[0.0]]), np.array([[1.0]])
+    gain_tol = 1e-6
     pol = solve_infinite_horizon(A, B, np.eye(1), 0.01 * np.eye(1), 0.1 * np.eye(1), C=[np.eye(1)],
                                  D=[0.1 * np.eye(1)], tau=[None], Y=np.eye(1), G=0.1 * np.eye(1),
-                                 tol=1e-3, gain_tol=1e-9)
+                                 tol=1e-3, gain_tol=gain_tol)
     from mjofc.controllers.infinite_horizon import _gains
     K_d, L_d = _gains(pol._system(), pol.P, pol.S, pol.R)
-    assert abs(L_d[0, 0] - pol.L[0, 0]) <= 1e-9 * abs(pol.L[0, 0])
-    assert abs(K_d[0, 0] - pol.K[0, 0]) <= 1e-9 * abs(pol.K[0, 0])
+    P, S = pol.P, pol.S
+    M = P[0, 0] - P[0, 1] - P[1, 0] + P[1, 1]
+    R_tilde = pol.R[0, 0] + pol.Y_star[0, 0, 0] ** 2 * S.sum()
+    W = pol.D_star[0, 0] ** 2
+    decrement = R_tilde * M * (L_d - pol.L)[0, 0] ** 2 + S[1, 1] * W * (K_d - pol.K)[0, 0] ** 2
+    assert np.sqrt(decrement / pol.cost) < gain_tol
+    assert pol.residual == pytest.approx(np.sqrt(decrement / pol.cost), rel=1e-6, abs=1e-12)
 
 
 def test_mean_square_radius_converges_where_power_iteration_oscillates():
@@ -255,7 +268,7 @@ def test_mean_square_radius_converges_where_power_iteration_oscillates():
 def test_no_step_that_raises_the_cost_is_accepted(monkeypatch):
     """Regression: a step that still raised the cost after ten halvings was accepted. The costs of
     the accepted iterates (the steady states the next gain update starts from) never rise."""
-    from mjofc.controllers.infinite_horizon import solver
+    from mjofc.controllers.infinite_horizon import solver, start
     costs, accepted = {}, []
     real_ss, real_gains = solver.steady_state, solver._gains
 
@@ -269,6 +282,7 @@ def test_no_step_that_raises_the_cost_is_accepted(monkeypatch):
         return real_gains(sys, P, S, R, *a, **k)
 
     monkeypatch.setattr(solver, "steady_state", ss)
+    monkeypatch.setattr(start, "steady_state", ss)
     monkeypatch.setattr(solver, "_gains", gains)
     A, B, Q, R, U, kw = single_joint()
     pol = solve_infinite_horizon(A, B, Q, R, U, **kw)
@@ -280,16 +294,22 @@ def test_no_step_that_raises_the_cost_is_accepted(monkeypatch):
 def test_minimum_norm_gains_are_reported(li_arm):
     """Where the pseudo-inverses leave a direction at minimum norm (L along directions of x̂* that
     ⟨x̂*x̂*'⟩ never visits, K along error directions the cost does not weigh), the result names
-    those directions, and the gains are zero along them."""
+    those directions, and the cost does not depend on the gains along them. On the Li arm these
+    are the delayed copies of the fourth state (no modality observes it, eq 2.3)."""
     pol, _ = li_arm
     N = pol.A_star.shape[0]
     assert pol.L_free.shape[1] == N and pol.K_free.shape[1] == N
     assert pol.K_free.shape[0] >= 1
+    assert np.allclose(pol.K_free @ pol.K_free.T, np.eye(len(pol.K_free)))
     M = pol.P[:N, :N] - pol.P[:N, N:] - pol.P[N:, :N] + pol.P[N:, N:]
     for v in pol.L_free:
         assert v @ M @ v <= 1e-12 * np.linalg.eigvalsh(M).max()
-    assert np.abs(pol.L @ pol.L_free.T).max() <= 1e-9 * np.abs(pol.L).max()
-    assert np.abs(pol.K_free @ pol.K).max() <= 1e-9 * np.abs(pol.K).max()
+    # the cost does not see K along K_free: its minimum-norm projection, or ten times the
+    # component, changes J by rounding only (J is resolved to tol = 1e-10; 1e-9 leaves room)
+    along = pol.K_free.T @ (pol.K_free @ pol.K)
+    for K in (pol.K - along, pol.K + 10 * along):
+        assert abs(pol.evaluate(K=K)[2] / pol.cost - 1) < 1e-9
+    assert pol.residual < 1e-5      # converged: the default gain_tol
     # a well-posed problem leaves nothing free
     full = solve_infinite_horizon(**_base_plant(tau=[None]))
     assert full.L_free.shape == (0, 2) and full.K_free.shape == (0, 2)
@@ -306,11 +326,17 @@ def test_nothing_penalized_on_a_stable_plant_is_no_control():
     assert 0 < tiny.cost < 1e-11 and np.abs(tiny.L).max() < 1e-4
 
 
-def test_a_delay_too_long_to_resolve_is_named():
-    """Regression: τ = 1e9 s was reported as 'mean-square radius inf'; the true reason is that
-    the delay's pole -1/τ is within rounding of the imaginary axis."""
-    with pytest.raises(ValueError, match=r"tau\[0\] = 1e\+09 s") as info:
-        solve_infinite_horizon(**_base_plant(tau=[1e9]))
+def test_a_delay_too_long_to_matter_is_solved_or_named():
+    """Regression: τ = 1e9 s was reported as 'mean-square radius inf'. A sense delayed by 30
+    years carries no information for the steady state: on the damped oscillator the solver now
+    finds J equal to the cost without any feedback (C = 0); on the Li arm, whose rates are 10³
+    times faster, the iteration fails and the message names the delay as the reason."""
+    far = solve_infinite_horizon(**_base_plant(tau=[1e9]))
+    blind = solve_infinite_horizon(**_base_plant(C=[np.zeros((2, 2))], tau=[None]))
+    assert far.cost == pytest.approx(blind.cost, rel=1e-8)
+    A, B, Q, R, U, kw = single_joint()
+    with pytest.raises(ValueError, match=r"tau\[0\] = 1e\+09 s is the likely reason") as info:
+        solve_infinite_horizon(A, B, Q, R, U, **{**kw, "tau": [1e9, 0.05]})
     assert "radius inf" not in str(info.value)
 
 

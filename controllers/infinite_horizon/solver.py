@@ -31,29 +31,44 @@ small perturbation of K or L lowers the exact cost.
 Iteration: start from the LQR/Kalman gains of the additive-noise problem (:mod:`.start`),
 scaled back by powers of 2 when the multiplicative noise makes them mean-square unstable (high
 LQR gains amplify control-dependent noise, while the optimum, which accounts for it, is
-stable), then alternate (P, S) → (L, K). The update (L_new - L, K_new - K) is a descent
-direction: ∂J/∂L = 2 R̃ (L - L_new) M and ∂J/∂K = 2 S22 (K - K_new) W, with R̃ = R + Σ_j
-Y_j*'(S11 + S12 + S21 + S22) Y_j*. A step along it is halved until the cost does not rise (a step
-that raises J is never taken). Gain changes are measured in the metric of these gradients,
-‖ΔL‖² = tr(R̃ ΔL M ΔL') and ‖ΔK‖² = tr(S22 ΔK W ΔK'), relative to the gains' own: the change of
-the command u = -L x̂* and of the cost-weighted correction K dν that the gains produce, so that
-δJ/J ~ δ² (hence the default gain_tol = √tol). Raw gain entries along combinations of the
-estimate that (nearly) never vary move without changing the cost; the metric does not count
-them, and the pseudo-inverses hold them at minimum norm where they are not determined at all:
+stable), then alternate (P, S) → (L, K). The gradients are exact, ∂J/∂L = 2 R̃ (L - L_new) M and
+∂J/∂K = 2 S22 (K - K_new) W with R̃ = R + Σ_j Y_j*'(S11 + S12 + S21 + S22) Y_j*, so the update
+(L_new - L, K_new - K) is a Newton step for the partial Hessians R̃ ⊗ M and S22 ⊗ W, which leave
+out how P moves with the gains. A step along it is halved (to 2^-10) until J does not rise; a
+step that raises J is never taken. Where M or S22 is nearly singular that model misjudges J and
+no step works; then corrections with 10³-, 10⁶-, 10⁹-times wider cutoffs are tried, which
+update only the well-determined directions and keep the gains' values along the others (each
+a descent direction).
 
-* L = Λ M⁺ keeps L v = 0 for the directions v of x̂* that ⟨x̂*x̂*'⟩ = M does not reach (singular
-  values below 1e-15 of the largest, numpy's cutoff), returned as ``policy.L_free``;
-* K = S22⁺ T W⁻¹ keeps w'K = 0 for the directions w of the estimation error that the cost
-  weighs less than ``tol`` × the most weighted (eigenvalues of S22; e.g. the delayed copies of
-  a state that no modality observes, eq 2.3), returned as ``policy.K_free``. Along them the
-  stationarity condition S22 K W = T only gives a ratio of two vanishing numbers, and the
-  partial update in K is not a useful step.
+Converged when the update's predicted decrease of J, tr(R̃ ΔL M ΔL') + tr(S22 ΔK W ΔK') (the
+Newton decrement), is below gain_tol² · J at the current gains and the step that led to them
+lowered J by less than tol · J. A
+relative gain change δ along directions that carry a share c of the cost counts as δ√c, so
+gain_tol = √tol asks of the gains what tol asks of the cost (δJ ~ δgain²), and gain entries
+that J cannot see (combinations of the estimate that barely vary) are not counted. If no step
+lowers J any more while the last one changed it by less than tol, the gains no longer move but
+the decrement is above gain_tol²·J: the solver returns them with a RuntimeWarning, and
+``policy.residual`` (√(decrement/J) at the returned gains) says how far they are from
+stationary; in every other case it raises.
 
-The mean-square radius is checked for the initial and the final gains.
+The pseudo-inverses choose the gains where the cost does not determine them:
+
+* L = Λ M⁺ (Λ = R̃⁻¹ B*'(S11 (P11 - P12) + S12 (P21 - P22))) gives L v = 0 for the directions v
+  of x̂* that ⟨x̂*x̂*'⟩ = M does not reach (singular values at or below 1e-15 of the largest,
+  numpy's cutoff): ``policy.L_free``;
+* K = S22⁺ T W⁻¹ gives w'K = 0 for the directions w of the estimation error that the cost
+  weighs at or below ``tol`` × the most weighted (eigenvalues of S22; e.g. the delayed copies of
+  a state that no modality observes, eq 2.3): ``policy.K_free``. Along them S22 K W = T only
+  gives a ratio of two vanishing numbers.
+
+The update sets the gains along these directions to zero; the returned gains keep there what the
+damped steps left (small, not optimized). The mean-square radius is checked for the initial and
+the final gains.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,7 +95,9 @@ class InfiniteHorizonPolicy:
     directions v of x̂* that ⟨x̂*x̂*'⟩ never reaches and the directions w of the estimation error
     that the cost does not weigh (module :mod:`.solver`); (0, N) when the gains are determined.
     The closed-loop response to a perturbation that puts x̂* along v (or e* along w) depends on
-    this choice, not on the optimization.
+    this choice, not on the optimization. ``residual``: √(Newton decrement / J) of the
+    stationarity update at the returned gains (below gain_tol when converged; above it only
+    with the RuntimeWarning of a stalled iteration).
     """
 
     K: np.ndarray
@@ -104,6 +121,7 @@ class InfiniteHorizonPolicy:
     n: int
     L_free: np.ndarray
     K_free: np.ndarray
+    residual: float
 
     @property
     def K_by_modality(self) -> list[np.ndarray]:
@@ -215,8 +233,8 @@ def _update_change(g: _Update, K, L, cost: float) -> float:
     return float(np.sqrt(max(dec, 0.0) / cost)) if cost > 0 else (0.0 if dec <= 0 else float("inf"))
 
 
-HALVINGS = 20   # a step along an update is halved at most this often (to 2^-20) before the next is tried
-FALLBACKS = 3   # corrections with cutoffs 10³, 10⁶, 10⁹ times wider, tried when the update gives no step
+HALVINGS = 10   # a step along the update is halved at most this often (to 2^-10) ...
+FALLBACKS = 3   # ... before corrections with cutoffs 10³, 10⁶, 10⁹ times wider are tried (as far)
 
 
 def _search(sys, K, L, dK, dL, cost, V_blocks, halvings: int):
@@ -245,18 +263,22 @@ def solve_infinite_horizon(A, B, Q, R, U, *, C, D, Z=None, tau=None, F=None, Y=N
     every modality); F: n×n or a sequence of them, Y: n×m or a sequence (one scalar Wiener
     process each), G: n×k.
 
-    Converged when the stationarity update would change both L and K by less than ``gain_tol``
-    (relative, in the cost's metric: module docstring) and the step along it lowers J by less
-    than ``tol`` (relative). No other rule counts as converged, and no step that raises J is
-    taken. With Q = U = 0 on a plant that is mean-square stable without control, the optimum is
-    u = 0 (L = 0, J = 0) and K does not enter the cost: it is returned as 0 with every direction
-    in ``K_free`` (and ``L_free``). Directions in which the gains are not determined are
-    reported in ``policy.L_free`` and ``policy.K_free``.
+    Converged when the decrease of J that the stationarity update predicts at the current gains
+    is below gain_tol² · J and the step that led to them lowered J by less than tol · J (module
+    docstring); no
+    other rule counts as converged, and no step that raises J is taken. An iteration in which
+    nothing lowers J any more, after a last step below tol, returns its gains with a
+    RuntimeWarning and ``policy.residual`` > gain_tol. With Q = U = 0 on a plant that is
+    mean-square stable without control, the optimum is u = 0 (L = 0, J = 0) and K does not enter
+    the cost: both are returned as 0 with every direction in ``L_free`` and ``K_free``.
+    Directions in which the gains are not determined are reported in ``policy.L_free`` and
+    ``policy.K_free``.
 
     Raises :class:`NotMeanSquareStable` (a ValueError) for a closed loop that is not mean-square
     stable, ``ValueError`` for bad shapes, for a system whose Riccati start does not exist
-    (naming the mode that is not stabilizable or not detectable, or the weights' range), for a
-    delay τ_s too long to resolve, and for max_iter < 1 or tol, gain_tol not > 0, ``TypeError``
+    (naming the mode that is not stabilizable or not detectable, or the weights' range), when
+    the iteration fails with a delay τ_s long enough to be the likely reason (naming it), and
+    for max_iter < 1 or tol, gain_tol not > 0, ``TypeError``
     for arguments of the wrong kind, ``RuntimeError`` when ``max_iter`` is reached or no step
     lowers the cost while the gains are not converged.
     """
@@ -286,12 +308,12 @@ def _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter):
     Us[:n, :n] = U
     V_blocks = _cost_matrix(Qs, Us, R)
 
-    def policy(K, L, P, S, cost, it, L_free, K_free):
+    def policy(K, L, P, S, cost, it, L_free, K_free, residual):
         return InfiniteHorizonPolicy(
             K=K, L=L, cost=cost, P=P, S=S, A_star=sys["A_star"], B_star=sys["B_star"], C_star=sys["C_star"],
             D_star=sys["D_star"], F_star=sys["F_star"], Y_star=sys["Y_star"], Z_star=sys["Z_star"],
             G_star=sys["G_star"], Q_star=Qs, U_star=Us, R=R, columns=sys["columns"], iterations=it, n=n,
-            L_free=L_free, K_free=K_free)
+            L_free=L_free, K_free=K_free, residual=residual)
 
     if not Q.any() and not U.any():
         K0, L0 = np.zeros((N, sys["C_star"].shape[0])), np.zeros((m, N))
@@ -300,7 +322,7 @@ def _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter):
         except NotMeanSquareStable:
             pass   # control is needed to stabilize: the iteration finds the cheapest
         else:      # x̂* never moves with K = 0, so neither gain is determined
-            return policy(K0, L0, P, S, cost, 0, np.eye(N), np.eye(N))
+            return policy(K0, L0, P, S, cost, 0, np.eye(N), np.eye(N), 0.0)
     try:
         K, L = riccati_start(sys, Qs, R)
         K, L, P, S, cost, it = _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter)
@@ -311,12 +333,12 @@ def _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter):
             raise
         s, t = slow
         raise ValueError(
-            f"tau[{s}] = {t:.0e} s is too long to resolve: the delay's pole -1/τ = {-1 / t:.1e}/s is within √eps "
-            f"of 0 on the scale of A* ({np.linalg.norm(sys['A_star'], 2):.3g}/s), so the steady state of eq 2.3 "
-            "and the mean-square stability test cannot be computed in double precision (the solver failed: "
-            f"{exc}); use a shorter τ, or None for a modality whose delay does not matter") from None
+            f"solve_infinite_horizon failed ({exc}), and tau[{s}] = {t:.0e} s is the likely reason: the delay's "
+            f"pole -1/τ = {-1 / t:.1e}/s is within √eps of 0 on the scale of A* ({np.linalg.norm(sys['A_star'], 2):.3g}/s), "
+            "where the Lyapunov equation 2.13 is singular to working precision; use a shorter τ, or None for a "
+            "modality whose delay does not matter") from None
     g = _gains(sys, P, S, R, tol, full=True)
-    return policy(K, L, P, S, cost, it, g.L_free, g.K_free)
+    return policy(K, L, P, S, cost, it, g.L_free, g.K_free, _update_change(g, K, L, cost))
 
 
 def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter):
@@ -326,6 +348,8 @@ def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter):
     for it in range(1, max_iter + 1):
         g = _gains(sys, P, S, R, tol, full=True)
         change = _update_change(g, K, L, cost)
+        if change < gain_tol and dJ < tol:   # the update from here is converged, and so was the last step
+            return K, L, P, S, cost, it - 1
         # a converged update is tried at step 1 only: below that the cost changes at rounding level
         new = _search(sys, K, L, g.K - K, g.L - L, cost, V_blocks, 0 if change < gain_tol else HALVINGS)
         for k in range(1, FALLBACKS + 1):
@@ -338,15 +362,21 @@ def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter):
         if new is not None:
             dJ = (cost - new[4]) / cost
             K, L, P, S, cost = new
-        elif change >= gain_tol:
+        elif change < gain_tol:
+            dJ = 0.0
+        elif dJ < tol:   # nothing lowers J any more, and the last step changed it by less than tol
+            warnings.warn(
+                f"solve_infinite_horizon: the cost has converged (J = {cost:.10g}: no step lowers it at iteration "
+                f"{it}, the last one changed it by {dJ:.2g}) and the gains no longer move, but they satisfy the "
+                f"stationarity conditions only to {change:.2g} > gain_tol = {gain_tol:g} (policy.residual): "
+                "along some directions the gains are not determined to gain_tol at this precision",
+                RuntimeWarning, stacklevel=4)
+            return K, L, P, S, cost, it
+        else:
             raise RuntimeError(
                 f"solve_infinite_horizon: no step lowers the cost (J = {cost:.6g} at iteration {it}; steps down to "
-                f"2^-{HALVINGS} along the stationarity update and {FALLBACKS} frozen-direction corrections) while "
-                f"the update would still change the gains by {change:.3g} > gain_tol = {gain_tol:g}: the gains are "
-                "not determined to gain_tol at this precision; raise gain_tol")
-        else:
-            dJ = 0.0
-        if change < gain_tol and dJ < tol:
-            return K, L, P, S, cost, it
+                f"2^-{HALVINGS} along the stationarity update and {FALLBACKS} frozen-direction corrections) although "
+                f"the last step still lowered it by {dJ:.2g} and the update would change the gains by {change:.3g} "
+                f"> gain_tol = {gain_tol:g}")
     raise RuntimeError(f"solve_infinite_horizon did not converge in max_iter={max_iter} iterations (last relative "
                        f"changes: cost {dJ:.3g}, gains {change:.3g}); raise max_iter or loosen tol, gain_tol")

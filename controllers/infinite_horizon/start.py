@@ -3,8 +3,8 @@ of the additive-noise problem (Y = Z = F = 0, where eqs 2.10–2.11 reduce to th
 gains of the starred system 2.4–2.6, from scipy's continuous Riccati solver), scaled back until
 the closed loop with the multiplicative noise is mean-square stable; and the diagnoses that
 name the true reason when no start exists: a mode that B* cannot reach or C* cannot see (PBH
-test), weights whose ratio puts the gains beyond double precision, or a delay τ_s (eq 2.3) too
-long for its steady state to be resolved.
+test), or weights whose ratio puts the gains beyond double precision; and the test for a delay
+τ_s (eq 2.3) so long that its pole is within rounding of 0.
 """
 
 from __future__ import annotations
@@ -90,9 +90,8 @@ def stable_start(sys, K, L, V_blocks):
 
 def slow_delay(sys: dict, tau):
     """(s, τ_s) of the slowest delay whose pole -1/τ_s (eq 2.3) is within √eps of the imaginary axis
-    on the scale ‖A*‖ of the starred system, or None. Such a pole cannot be told from 0 in double
-    precision: the Lyapunov operator of eq 2.13 is singular to working precision, and the
-    steady state (reached only after many τ_s) cannot be resolved."""
+    on the scale ‖A*‖ of the starred system, or None. The Lyapunov operator of eq 2.13 is then
+    singular to working precision, which is the likely reason when the iteration fails."""
     taus = [tau] * len(sys["columns"]) if tau is None or np.ndim(tau) == 0 else list(tau)
     scale = np.linalg.norm(sys["A_star"], 2)
     slow = [(float(t), s) for s, t in enumerate(taus) if t is not None]

@@ -141,7 +141,7 @@ def _figure(env, result: ClosedLoopResult, title: str):
     targets = world_targets(env, result)[0]
     hands = list(result.hand)
     vertical = env.task.reach.model.opt.gravity[2] != 0  # the pole: plot height against time
-    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4.6))
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 5.2), layout="constrained")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     show = min(20, result.qpos.shape[0])
     for i, h in enumerate(hands):
@@ -149,13 +149,15 @@ def _figure(env, result: ClosedLoopResult, title: str):
         path = result.hand[h]
         if vertical:
             ax0.plot(result.t, path[:show, :, 2].T, color=c, lw=0.5, alpha=0.4)
-            ax0.plot(result.t, path[:, :, 2].mean(0), color=c, lw=2.5, label=f"{h} (mean)")
+            ax0.plot(result.t, path[:, :, 2].mean(0), color=c, lw=2.5, label=f"{h.replace('_', ' ')} (mean)")
         else:
             ax0.plot(path[:show, :, 0].T * 100, path[:show, :, 1].T * 100, color=c, lw=0.5, alpha=0.4)
-            ax0.plot(path[:, :, 0].mean(0) * 100, path[:, :, 1].mean(0) * 100, color=c, lw=2.5, label=f"{h} (mean)")
+            ax0.plot(path[:, :, 0].mean(0) * 100, path[:, :, 1].mean(0) * 100, color=c, lw=2.5,
+                     label=f"{h.replace('_', ' ')} (mean)")
         speed = np.linalg.norm(result.hand_vel[h], axis=2)
         ax1.plot(result.t, speed[:show].T, color=c, lw=0.5, alpha=0.3)
-        ax1.plot(result.t, speed.mean(0), color=c, lw=2.5, label=h)
+        ax1.plot(result.t, speed.mean(0), color=c, lw=2.5, label=f"{h.replace('_', ' ')}: ends at "
+                 f"{speed[:, -1].mean():.2f} m/s (mean path {np.linalg.norm(result.hand_vel[h].mean(0)[-1]):.2f})")
     if len(hands) > 1 and targets.shape[1] == 1 and not vertical:  # one cursor at the mean of the hands
         cursor = np.mean([result.hand[h] for h in hands], axis=0)
         ax0.plot(cursor[:, :, 0].mean(0) * 100, cursor[:, :, 1].mean(0) * 100, "k--", lw=2, label="cursor (mean)")
@@ -172,9 +174,17 @@ def _figure(env, result: ClosedLoopResult, title: str):
     # the legend below the panel: it never covers the paths, the cursor or the targets
     ax0.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     ax0.set_title(f"hand paths ({show} of {result.qpos.shape[0]} trials, mean bold)")
-    ax1.set_xlabel("time (s)"), ax1.set_ylabel("hand speed (m/s)"), ax1.legend(fontsize=8)
-    ax1.set_title("speed profiles")
-    fig.suptitle(title)
+    ax1.set_xlabel("time (s)"), ax1.set_ylabel("hand speed (m/s)")
+    ax1.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14))
+    ax1.set_title("speed profiles (mean of the trials' speeds bold)")
+    options = result.meta.get("options") or {}
+    condition = ", ".join(f"{k}={v}" for k, v in options.items()) + " (others default)" if options else "default options"
+    # the trials of Diedrichsen 2007's model still move at the end: say why (the model's behaviour)
+    spring = "; the spring (stiffness), unknown to the controller, adds a swing" if options.get("stiffness") else ""
+    note = {"bimanual_reach": "\nSingle trials still move at the end, the mean path hardly: the model's behaviour (its "
+                              f"estimator, designed for state noise s.d. 1\nas in Diedrichsen 2007's supplement, follows "
+                              f"the sensory noise{spring})"}
+    fig.suptitle(f"{title}: {condition}{note.get(result.meta.get('task'), '')}", fontsize=10)
     return fig
 
 

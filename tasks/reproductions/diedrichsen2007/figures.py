@@ -19,6 +19,21 @@ __all__ = ["gains_figure", "gains_mujoco_figure", "figS1_figure", "trial_band_fi
            "fit_figure"]
 
 
+# why the hands still move late in the trials and at their end (900 ms): the model's behaviour
+def end_motion_mean(euclidean: bool = True) -> str:
+    """The noise-free runs: the steep end weights of S8, and the spring the controller does not know."""
+    f = np.sqrt(STIFFNESS / dm.MASS) / (2 * np.pi)
+    spring = f", undamped ({f:.1f} Hz)" if euclidean else ""
+    return ("The late and final motion is the model's: the S8 weights rise only in the last ~150 ms (τcost = 51 ms), "
+            "so the field's deviation is corrected late;\nwhat still moves at 900 ms is the arm's spring k, which the "
+            f"controller's model lacks{spring}; without it the hands end at rest")
+
+
+END_MOTION_TRIALS = ("Single trials still move at 900 ms, either hand, field or not: the model's behaviour. Its "
+                     "estimator, designed for state noise s.d. 1 (Suppl.),\nfollows the sensory noise; a longer "
+                     "horizon or larger end weights do not stop it (with state noise 0.01 they end below 0.05 m/s)")
+
+
 def _rel(exp, path: np.ndarray, site: str) -> np.ndarray:
     """Hand path (N, 3) as (x, y) in the Euclidean plots' frame: world x, y from the start."""
     return np.column_stack([path[:, 0], path[:, 1] - exp.start[site][1]])
@@ -86,8 +101,9 @@ def gains_mujoco_figure(ctx, metrics):
     L = np.abs(np.asarray(exp.policy.L)[mid][:, order])
     im = axes[2].imshow(np.log10(L + 1e-12), aspect="auto", cmap="viridis", vmin=-4)
     axes[2].axvline(len(order) / 2 - 0.5, color="w"), axes[2].axhline(1.5, color="w")
-    axes[2].set_yticks(range(4), [exp.model.actuator(i).name for i in range(4)])
-    axes[2].set_xticks(range(len(order)), [labels[i].replace("left_", "L ").replace("right_", "R ") for i in order],
+    axes[2].set_yticks(range(4), [exp.model.actuator(i).name.replace("_", " ") for i in range(4)])
+    axes[2].set_xticks(range(len(order)), [labels[i].replace("left_", "L ").replace("right_", "R ").replace("_", " ")
+                                           for i in order],
                        rotation=90, fontsize=6)
     axes[2].set_title(f"MuJoCo: log10 |L| at {mid * 10} ms, one cursor (left arm | right arm states)", fontsize=9)
     fig.colorbar(im, ax=axes[2])
@@ -102,8 +118,8 @@ def figS1_figure(ctx, runs, metrics):
     import matplotlib.pyplot as plt
 
     ix = system().index
-    fig, axes = plt.subplots(4, 2, figsize=(10, 11.5), sharex="row", sharey="row", layout="constrained",
-                             gridspec_kw={"height_ratios": [0.55, 1, 1, 1]})  # row A: equal axes, flat
+    fig, axes = plt.subplots(4, 2, figsize=(10, 13), sharex="row", sharey="row", layout="constrained",
+                             gridspec_kw={"height_ratios": [0.8, 1, 1, 1]})  # row A: equal axes, the full width
     rows = [("A", "y (cm)"), ("B", "forward velocity,\nperturbed hand (m/s)"),
             ("C", "lateral velocity,\nperturbed hand (m/s)"), ("D", "lateral velocity,\nunperturbed hand (m/s)")]
     panels = (("L", 1), ("L", 0), ("R", 0))  # (hand, axis) of panels B, C, D
@@ -133,8 +149,8 @@ def figS1_figure(ctx, runs, metrics):
                 axes[r, col].set_xlabel("time (ms)")
             if col == 0:
                 axes[r, col].set_ylabel(label)
-    fig.suptitle(f"Fig. S1: lateral field on the left hand (b = {FIELD_GAIN:g} N·s/m, k = {STIFFNESS:g} N/m), "
-                 "mean responses; grey: no field")
+    fig.suptitle(f"Fig. S1: lateral field on the left hand (b = {FIELD_GAIN:g} N·s/m), its arm's stiffness "
+                 f"k = {STIFFNESS:g} N/m; noise-free runs; grey: no field\n{end_motion_mean()}", fontsize=10)
     ctx.save_figure(fig, "figS1")
 
     # trial variability: the paper's sensory noise, no motor noise
@@ -145,7 +161,8 @@ def figS1_figure(ctx, runs, metrics):
             bands[cursor, d] = [(resp.time, resp.field[:, ix[f"{hand}.v"][0]], sd[:, ix[f"{hand}.v"][0]])
                                 for hand in ("L", "R")]
     trial_band_figure(ctx, bands, cursor_label, f"Fig. S1C–D with trial variability: mean ± 1 s.d. of "
-                      f"{ctx.trials} trials (sensory noise 0.02 m, 0.2 m/s, 1 N; no motor noise)", "figS1_trials")
+                      f"{ctx.trials} trials (b = {FIELD_GAIN:g} N·s/m, k = {STIFFNESS:g} N/m; sensory noise "
+                      f"0.02 m, 0.2 m/s, 1 N; no motor noise)\n{END_MOTION_TRIALS}", "figS1_trials")
 
 
 def trial_band_figure(ctx, bands, title, suptitle: str, name: str) -> None:
@@ -154,7 +171,7 @@ def trial_band_figure(ctx, bands, title, suptitle: str, name: str) -> None:
     ``title(cursor)`` labels a column."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True, sharey="row")
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.8), sharex=True, sharey="row", layout="constrained")
     for col, cursor in enumerate(CURSORS):
         for d in DIRECTIONS:
             for r, (t, m, sd) in enumerate(bands[cursor, d]):
@@ -167,7 +184,7 @@ def trial_band_figure(ctx, bands, title, suptitle: str, name: str) -> None:
     axes[0, 0].set_ylabel("lateral velocity,\nperturbed hand (m/s)")
     axes[1, 0].set_ylabel("lateral velocity,\nunperturbed hand (m/s)")
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle(suptitle)
+    fig.suptitle(suptitle, fontsize=10)
     ctx.save_figure(fig, name)
 
 
@@ -175,8 +192,8 @@ def figS1_mujoco_figure(ctx, exps, runs, metrics):
     """``figS1_mujoco``: Fig. S1's panels A–D on the pair (noise-free runs)."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(4, 2, figsize=(10, 11), sharex="row", sharey="row", layout="constrained",
-                             gridspec_kw={"height_ratios": [0.45, 1, 1, 1]})
+    fig, axes = plt.subplots(4, 2, figsize=(10, 12), sharex="row", sharey="row", layout="constrained",
+                             gridspec_kw={"height_ratios": [0.6, 1, 1, 1]})
     rows = [("A", "y from start (cm)"), ("B", "forward velocity,\nperturbed hand (m/s)"),
             ("C", "lateral velocity,\nperturbed hand (m/s)"), ("D", "lateral velocity,\nunperturbed hand (m/s)")]
     for col, c in enumerate(CURSORS):
@@ -205,8 +222,9 @@ def figS1_mujoco_figure(ctx, exps, runs, metrics):
                 axes[r_, col].set_xlabel("time (ms)")
             if col == 0:
                 axes[r_, col].set_ylabel(label)
-    fig.suptitle(f"Fig. S1 on the MuJoCo pair: lateral field on the left hand (b = {FIELD_GAIN:g} N·s/m),\n"
-                 f"k = {STIFFNESS:g} N/m toward the planned path; noise-free; grey: no field; *: targets")
+    fig.suptitle(f"Fig. S1 on the MuJoCo pair: lateral field on the left hand (b = {FIELD_GAIN:g} N·s/m), a lateral "
+                 f"spring k = {STIFFNESS:g} N/m toward its planned path;\nnoise-free runs; grey: no field; *: targets. "
+                 f"{end_motion_mean(euclidean=False)}", fontsize=10)
     ctx.save_figure(fig, "figS1_mujoco")
 
 
@@ -219,8 +237,9 @@ def figS1_mujoco_trials_figure(ctx, noisy):
             vs = [res.hand_vel[s][:, :, 0] for s in (L_SITE, R_SITE)]
             bands[c, d] = [(res.t, v.mean(axis=0), v.std(axis=0, ddof=1)) for v in vs]
     trial_band_figure(ctx, bands, lambda c: f"MuJoCo, {cursor_label(c)}",
-                             f"Fig. S1C–D on the MuJoCo pair: mean ± 1 s.d. of {ctx.trials} trials "
-                             "(sensory noise, no motor noise)", "figS1_mujoco_trials")
+                             f"Fig. S1C–D on the MuJoCo pair: mean ± 1 s.d. of {ctx.trials} trials (b = "
+                             f"{FIELD_GAIN:g} N·s/m, k = {STIFFNESS:g} N/m; sensory noise, no motor noise)\n"
+                             f"{END_MOTION_TRIALS}", "figS1_mujoco_trials")
 
 
 def comparison_figure(ctx, exps, runs, metrics):

@@ -14,10 +14,10 @@ Choices and findings:
   simulated over a 1.5-s window and plotted; the metrics and claims use the *expected* path
   (the average's infinite-trial limit, :func:`mjofc.controllers.infinite_horizon.expected_path`,
   run until the criterion is met), so they carry no sampling error; the Monte-Carlo numbers sit
-  beside them (``mc_*``). Nothing was retuned. ``--plant mujoco`` simulates the averages on the
-  MJCF point mass (``point_mass_2d``, damping 10 N·s/m, muscle τ = 50 ms) in closed loop with
-  the same policy; the claims about the mean path are the expected path's on either plant, and
-  a check compares the plant's averages with it.
+  beside them (``mc_*``). The printed numbers are used as printed. ``--plant mujoco``
+  simulates the averages on the MJCF point mass (``point_mass_2d``, damping 10 N·s/m, muscle
+  τ = 50 ms) in closed loop with the same policy; the claims about the mean path are the
+  expected path's on either plant, and a check compares the plant's averages with it.
 * Speed shape (Fig. 10b, "more irregular for later jumps"): on the expected mean speed, from
   movement onset to the duration criterion, the count of *features* = extra local maxima
   (second peaks) + *shoulders*, local maxima of the speed's time derivative while it

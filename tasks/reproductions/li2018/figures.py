@@ -22,7 +22,8 @@ def _shade_invisible(ax, gates, T):
 def plot_fig1(ctx, conds, data, t, end, half):
     """Sample paths, mean and 5–95 % band per vision condition, and the 1-s end points."""
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 5, figsize=(17, 3.8), gridspec_kw={"width_ratios": [1, 1, 1, 1, 1.1]})
+    fig, axes = plt.subplots(1, 5, figsize=(17, 3.9), gridspec_kw={"width_ratios": [1, 1, 1, 1, 1.1]},
+                             layout="constrained")
     names = [c.name for c in conds]
     conds = {c.name: c for c in conds}
     k = t <= ENDPOINT_TIME
@@ -87,7 +88,7 @@ def plot_fig3(ctx, stop, end, groups, fast_max, slow_min):
 def plot_jumps(ctx, fig_no, conds, res, end_m):
     """Fig. 4 or 5: positions and velocities per jump condition; the target ends at ``end_m``."""
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(len(conds), 2, figsize=(10, 2.2 * len(conds)), sharex=True)
+    fig, axes = plt.subplots(len(conds), 2, figsize=(10, 2.2 * len(conds)), sharex=True, layout="constrained")
     for row, (c, r) in enumerate(zip(conds, res)):
         t = np.arange(r["e"].shape[1]) * DT
         start = -F * c.x0[0]
@@ -101,11 +102,14 @@ def plot_jumps(ctx, fig_no, conds, res, end_m):
         ax1.plot(t, r["v"].mean(0), "b-", lw=1.8)
         for tj, _ in c.jumps:
             ax1.axvline(tj, color="g", ls="--")
-        label = "no jump" if not c.jumps else f"jump at {c.jumps[0][0]:.1f} s"
+        label = f"no jump (target {start:.1f} m)" if not c.jumps else f"jump at {c.jumps[0][0]:.1f} s"
         ax0.set_ylabel(f"{label}\nposition (m)")
         ax1.set_ylabel("velocity (m/s)")
     axes[-1, 0].set_xlabel("time (s)"), axes[-1, 1].set_xlabel("time (s)")
-    fig.suptitle(f"Fig. {fig_no}: target 0.5 m away jumps to {end_m:.1f} m ({res[0]['e'].shape[0]} trials; same K, L)")
+    times = ", ".join(f"{c.jumps[0][0]:.1f}" for c in conds if c.jumps)
+    fig.suptitle(f"Fig. {fig_no}: target {ARM_DISTANCE:.1f} m away jumps to {end_m:.1f} m at {times} s; no-jump row: target at "
+                 f"{end_m:.1f} m (paper's caption)\n{res[0]['e'].shape[0]} trials per row, one policy (same K, L); "
+                 f"green: target")
     ctx.save_figure(fig, f"fig{fig_no}")
 
 
@@ -202,7 +206,7 @@ def plot_fig10(ctx, conds, res, expected, ex, paths, *, jump_times, distance, ju
     expected path; ``ex``: the expected path's measures; ``distance``, ``jump`` (m) and
     ``window`` (s, of the Monte-Carlo averages) for the marks."""
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
+    fig, axes = plt.subplots(1, 3, figsize=(16, 5.0), layout="constrained", gridspec_kw={"width_ratios": [1.2, 1, 1]})
     colors = dict(zip(jump_times, ("tab:red", "tab:green", "tab:blue")))
     win = res[0]["mean"].shape[0]
     t = np.arange(win) * DT
@@ -222,9 +226,9 @@ def plot_fig10(ctx, conds, res, expected, ex, paths, *, jump_times, distance, ju
     for s in (1, -1):
         axes[0].plot(distance, s * jump, "ko", mfc="none")
     axes[0].plot(distance, 0, "kx")
-    axes[0].set_aspect("equal")
+    # unequal scales: the 0.3-m reach and its ±5-cm corrections would be a flat strip at equal ones
     axes[0].set_xlabel("x (m)"), axes[0].set_ylabel("y (m)")
-    axes[0].set_title("(a) mean paths")
+    axes[0].set_title("(a) mean paths (y axis stretched; ×: first target, o: jumped targets)")
     axes[1].set_xlabel("time (s)"), axes[1].set_ylabel("mean speed (cm/s)")
     axes[1].set_title("(b) mean speed")
     axes[2].set_xlabel("time (s)"), axes[2].set_ylabel("corrective distance (cm)")
@@ -233,7 +237,9 @@ def plot_fig10(ctx, conds, res, expected, ex, paths, *, jump_times, distance, ju
         ax.axvspan(0, window, color="0.92", zorder=0)   # where the Monte-Carlo averages run
     for ax in axes:
         ax.legend(fontsize=8)
-    fig.suptitle(f"Fig. 10: solid = expected path, dotted = mean of {ctx.trials} {ctx.plant}-plant trials over "
+    times = ", ".join(f"{int(round(1e3 * t))}" for t in jump_times)
+    fig.suptitle(f"Fig. 10: hand invisible, the target {distance:g} m away jumps ±{jump:g} m (up, down) at {times} ms; "
+                 f"one policy\nsolid = expected path, dotted = mean of {ctx.trials} {ctx.plant}-plant trials over "
                  f"{window} s (grey); printed point-mass parameters: the reach lasts ≈ "
                  f"{max(m['duration_ms'] or 0 for m in ex) / 1e3:.0f} s, not ≈ 1 s (module docstring)")
     ctx.save_figure(fig, "fig10")

@@ -87,7 +87,7 @@ def plot_sim9(t, dev1, deve, sample, freqs, phase, sd, amp_x1, amp_ee, mean_phas
     """Sim 9 (Fig. 6d–e): perturbed trials around the kick (``sample`` = X1 perturbed, unperturbed,
     end effector perturbed, unperturbed; (trials, N)) and the relative phase against frequency."""
     plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), layout="constrained")
     ax = axes[0]
     (x1p, x1u, eep, eeu) = sample
     for i in range(min(5, x1p.shape[0])):
@@ -97,17 +97,19 @@ def plot_sim9(t, dev1, deve, sample, freqs, phase, sd, amp_x1, amp_ee, mean_phas
     ax.plot(t, eeu.mean(0), color="k", ls="--", lw=1, label="end effector (unperturbed mean)")
     ax.axvline(kick_time, color="r", ls=":")
     ax.set_xlim(kick_time - 0.5, kick_time + 1.0), ax.set_xlabel("time (s)"), ax.set_ylabel("m")
-    ax.set_title(f"d: kick at {kick_time} s ({kick_freq:g} Hz); peak RMS deviation "
-                 f"X1 {dev1 * 100:.1f} cm, EE {deve * 100:.1f} cm", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.set_title(f"d: kick at {kick_time} s ({kick_freq:g} Hz), {min(5, x1p.shape[0])} of {x1u.shape[0]} trials; "
+                 f"peak RMS deviation\nX1 {dev1 * 100:.1f} cm, EE {deve * 100:.1f} cm (solid: perturbed)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)
     ax = axes[1]
     shown = (np.asarray(phase) + 90.0) % 360.0 - 90.0        # −90..270°: 0° and 180° both interior
-    ax.errorbar(freqs, shown, yerr=sd, fmt="ko-", ms=3, capsize=2, label="trials (Fig. 6e method)")
+    ax.errorbar(freqs, shown, yerr=sd, fmt="ko-", ms=3, capsize=2, label=f"{x1u.shape[0]} trials (Fig. 6e method)")
     ax.plot(freqs, (np.asarray(mean_phase) + 90.0) % 360.0 - 90.0, "--", color="tab:red", lw=1,
             label="mean path (Fourier phase)")
-    ax.legend(fontsize=7, loc="upper left")
     ax.set_xlabel("frequency (Hz)"), ax.set_ylabel("relative phase of $X_1$ vs $X_1 + X_2$ (deg)")
-    ax.set_ylim(-90, 270), ax.set_yticks([-90, 0, 90, 180, 270])
+    # the whole error bars on the axis: −90..270° widened where a bar reaches beyond
+    lo = min(-90.0, float(np.min(shown - np.asarray(sd))) - 10.0)
+    hi = max(270.0, float(np.max(shown + np.asarray(sd))) + 10.0)
+    ax.set_ylim(lo, hi), ax.set_yticks(np.arange(90.0 * np.ceil(lo / 90.0), hi + 1e-9, 90.0))
     for v in (0, 180):
         ax.axhline(v, color="0.7", lw=0.5)
     ax.set_title("e: relative phase (circular mean ± circular s.d.); right axis: the mean\n"
@@ -115,27 +117,45 @@ def plot_sim9(t, dev1, deve, sample, freqs, phase, sd, amp_x1, amp_ee, mean_phas
     amp = ax.twinx()   # the phase of a joint that hardly moves is ill-defined: show how much it moves
     amp.semilogy(freqs, 1e3 * np.asarray(amp_x1), "s-", color="tab:blue", ms=2.5, lw=0.8, alpha=0.6, label="$X_1$")
     amp.semilogy(freqs, 1e3 * np.asarray(amp_ee), "^-", color="0.5", ms=2.5, lw=0.8, alpha=0.6, label="end effector")
-    amp.set_ylabel("mean peak-to-peak amplitude (mm)"), amp.legend(fontsize=7, loc="center right")
-    fig.suptitle("Sim 9 (Fig. 6d, e): sinusoid tracking, M = 2", y=1.02)
+    amp.set_ylabel("mean peak-to-peak amplitude (mm)")
+    ax.set_zorder(amp.get_zorder() + 1), ax.patch.set_visible(False)  # the phases drawn over the amplitudes
+    h0, l0 = ax.get_legend_handles_labels()
+    h1, l1 = amp.get_legend_handles_labels()
+    ax.legend(h0 + h1, l0 + [f"amplitude: {x}" for x in l1], fontsize=7, loc="upper center",
+              bbox_to_anchor=(0.5, -0.13), ncol=2)
+    fig.suptitle("Sim 9 (Fig. 6d, e): sinusoid tracking, M = 2")
     return fig
 
 
-def plot_sim10(marks, cost, cost_opt, obs, resh, obs_opt, resh_opt, half_at):
+def plot_sim10(marks, cost, cost_opt, obs, resh, obs_opt, resh_opt, half_at, *, runs=None, trials=None):
     """Sim 10 (Fig. 6f left): the cost of the best law so far and its observed / reshuffled
-    end-effector variance against the number of evaluations."""
+    end-effector variance against the number of evaluations (``runs`` learning runs averaged,
+    ``trials`` trials per evaluation); ``half_at``: the first evaluation where the gap reaches
+    half the optimal law's (None: never)."""
     plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.0), layout="constrained")
     axes[0].plot(marks, cost, "k-", label="best law so far (mean of the runs)")
     axes[0].axhline(cost_opt, color="r", ls="--", label="optimal law")
-    axes[0].set_xlabel("evaluations"), axes[0].set_ylabel("cost of the best law so far"), axes[0].legend(fontsize=8)
+    axes[0].set_xlabel("evaluations"), axes[0].set_ylabel("cost of the best law so far")
     axes[1].plot(marks, 1e4 * obs, "k-", label="observed")
     axes[1].plot(marks, 1e4 * resh, "--", color="0.5", label="reshuffled")
     axes[1].axhline(1e4 * obs_opt, color="r", lw=1, label="optimal law: observed")
     axes[1].axhline(1e4 * resh_opt, color="r", lw=1, ls="--", label="optimal law: reshuffled")
     if half_at is not None:
+        j = int(np.argmin(np.abs(np.asarray(marks) - half_at)))
+        lo, hi = 1e4 * obs[j], 1e4 * resh[j]
         for ax in axes:
-            ax.axvline(half_at, color="tab:blue", ls=":", lw=1,
-                       label="gap reaches half the optimal law's" if ax is axes[1] else None)
-    axes[1].set_xlabel("evaluations"), axes[1].set_ylabel("end-effector variance (cm²)"), axes[1].legend(fontsize=8)
-    fig.suptitle("Sim 10 (Fig. 6f left): learning a postural feedback law by Nelder–Mead")
+            ax.axvline(half_at, color="tab:blue", ls=":", lw=1.5)
+        # the gap itself, where it first reaches half the optimal law's (often the first evaluation)
+        axes[1].plot([half_at, half_at], [lo, hi], "-", color="tab:blue", lw=3, solid_capstyle="butt",
+                     label=f"gap ≥ half the optimal law's: from evaluation {half_at}")
+        axes[1].annotate(f"gap ≥ half the optimal\nlaw's at evaluation {half_at}", xy=(half_at, 0.5 * (lo + hi)),
+                         xytext=(40, 0), textcoords="offset points", va="center", fontsize=8, color="tab:blue",
+                         arrowprops=dict(arrowstyle="->", color="tab:blue"))
+    axes[1].set_xlabel("evaluations"), axes[1].set_ylabel("end-effector variance (cm²)")
+    for ax in axes:  # legends below the panels: they never cover the curves
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
+    cond = ", ".join(x for x in (f"{runs} runs averaged" if runs else "",
+                                 f"{trials} trials per evaluation" if trials else "") if x)
+    fig.suptitle("Sim 10 (Fig. 6f left): learning a postural feedback law by Nelder–Mead" + (f" ({cond})" if cond else ""))
     return fig

@@ -232,7 +232,8 @@ def sim10(ctx):
     metrics["reshuffled_over_observed_optimal"] = float(ratio_opt)
     fig = plot_sim10(marks, cost, co, np.array(metrics["observed_ee_var_curve"]),
                      np.array(metrics["reshuffled_ee_var_curve"]), metrics["observed_ee_var_optimal"],
-                     metrics["reshuffled_ee_var_optimal"], metrics["evaluations_to_half_optimal_gap"])
+                     metrics["reshuffled_ee_var_optimal"], metrics["evaluations_to_half_optimal_gap"],
+                     runs=runs, trials=ctx.trials)
     ctx.save_figure(fig, "sim10")
     # reshuffled/observed of the best law over the initial one, on fresh draws (runs averaged as
     # the curves are); its s.e. from the resampled trials
