@@ -1,12 +1,13 @@
 """The two passes of the generalized LQG iteration (Todorov & Jordan 2002 Suppl. eqs 2–3;
 Todorov 2005 eqs 4.2–4.4 and 5.2–5.4) as two kernels, interpreted or compiled by numba.
 
-Each kernel is plain Python over 2-D products (``@``), ``np.linalg.cholesky / solve / pinv``
-and loops — the subset of numpy that numba compiles — so the compiled and the interpreted pair
-are one source: :func:`passes` returns ``numba.njit`` of these functions (``backend="numba"``,
-the default when numba imports) or the functions themselves (``backend="numpy"``, the
-pure-numpy path). They perform the same operations in the same order; the two differ only by
-the rounding of the BLAS/LAPACK builds that numpy and numba (through scipy) call.
+Each kernel is plain Python over 2-D products (``@``), ``np.linalg.solve / pinv``, a Cholesky
+solve (:func:`cho_solve`) and loops — a subset of numpy that numba compiles — so the compiled
+and the interpreted pair are one source: :func:`passes` returns ``numba.njit`` of these
+functions (``backend="numba"``, the default when numba imports) or the functions themselves
+(``backend="numpy"``, the pure-numpy path). Both perform the same operations in the same order
+on the same BLAS/LAPACK routines; on the benchmark problems and the arm their L, K and costs
+are bitwise equal (``tests/test_lqg_backends.py``).
 
 The arithmetic is that of :mod:`mjofc.controllers.lqg`'s equations with each product
 re-associated so that the shared factors are computed once (A = A[t], K = K[t], L = L[t])::
@@ -14,8 +15,7 @@ re-associated so that the shared factors are computed once (A = A[t], K = K[t], 
     forward:   Σe H' → X = A (Σe H'), S = H (Σe H') + Ω_ω + Σ_j D_j (Σe + Σx̂ + Σx̂e + Σx̂e') D_j'
                Σe A' → (A - KH)(Σe A') and (KH)(Σe A')
                (A - BL) Σx̂e → ((A - BL) Σx̂e)(A - KH)' and ((A - BL) Σx̂e)(KH)'
-    backward:  Sx A → B'(Sx A) and A'(Sx A);  Sx B → B'(Sx B) and (A'(Sx B)) L
-               A'Sx (A - BL) = A'(Sx A) - (A'Sx B) L
+    backward:  B'Sx → (B'Sx) A and (B'Sx) B;  A'Sx → ((A'Sx) B) L and (A'Sx)(A - BL)
                D_j' K'Se K D_j = (K D_j)' Se (K D_j)
                tr(Se K Ω_ω K') = Σ (Se K) ∘ (K Ω_ω),  tr(M N) = Σ M ∘ N' (a BLAS dot product)
                K H, K Ω_ω, K D_j for all t at once, before the recursion (K is fixed in the pass)
@@ -23,8 +23,11 @@ re-associated so that the shared factors are computed once (A = A[t], K = K[t], 
 No product relies on Σe or Sx being symmetric: their rounding asymmetry then decays as in
 the original recursion (through A - KH and A - BL) instead of growing with A.
 
-``S^+`` is a solve when S is positive definite (its Cholesky factorization succeeds) and the
-pseudo-inverse of ``kalman_lqg.m`` when it is singular (e.g. Σe = 0 and no sensory noise).
+``S^+`` is a Cholesky solve (:func:`cho_solve`) when S is positive definite and the
+pseudo-inverse of ``kalman_lqg.m`` when it is not (e.g. Σe = 0 and no sensory noise). The
+Cholesky route matters beyond speed: S can be ill-conditioned (sensor noises spanning four
+decades on the arm), and an LU solve then leaves the iteration jittering at 1e-8 instead of
+settling to 1e-15.
 
 Array arguments, all float64 and C-contiguous (one compiled signature): A (T, n, n) with T = 1
 (stationary) or N - 1, B (n, m), H (p, n), C (k, n, m), D (q, p, n), the covariances Ω_ξ (n, n),
@@ -34,10 +37,24 @@ Array arguments, all float64 and C-contiguous (one compiled signature): A (T, n,
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg.lapack
 
-__all__ = ["forward_kernel", "backward_kernel", "passes", "numba_available", "BACKENDS"]
+__all__ = ["forward_kernel", "backward_kernel", "cho_solve", "passes", "numba_available", "BACKENDS"]
 
 BACKENDS = ("auto", "numba", "numpy")
+
+
+def cho_solve(S, Y):
+    """S^{-1} Y for a symmetric positive definite S, or None when S is not positive definite.
+
+    LAPACK's upper Cholesky factorization and solve (``dpotrf``/``dpotrs``, the routines of
+    ``scipy.linalg.cho_factor``/``cho_solve``; 20× faster than an SVD); the compiled kernels
+    call the same two routines (:mod:`mjofc.controllers._lqg_numba`)."""
+    c, info = scipy.linalg.lapack.dpotrf(S, lower=0, clean=0)
+    if info != 0:
+        return None
+    x, info = scipy.linalg.lapack.dpotrs(c, Y, lower=0)
+    return x
 
 
 def forward_kernel(A, B, H, C, D, Wxi, Wom, Weta, x1, S1, L):
@@ -60,11 +77,11 @@ def forward_kernel(A, B, H, C, D, Wxi, Wom, Weta, x1, S1, L):
             temp = SiE + SiX + SiXE + SiXE.T
             for j in range(D.shape[0]):
                 S = S + D[j] @ temp @ D[j].T
-        try:
-            np.linalg.cholesky(S)
-            Kk = np.linalg.solve(S, X.T).T
-        except Exception:  # singular S: the pseudo-inverse, as in kalman_lqg.m
+        Kt = cho_solve(S, X.T)
+        if Kt is None:  # S singular: the pseudo-inverse, as in kalman_lqg.m
             Kk = X @ np.linalg.pinv(S)
+        else:
+            Kk = Kt.T
         K[k] = Kk
         KH = Kk @ H
         AKH = Ak - KH
@@ -154,6 +171,8 @@ def passes(backend: str = "auto"):
         except ImportError:
             raise ImportError("backend='numba' needs the numba package (pip install numba); "
                               "backend='numpy' runs the same passes without it") from None
+        from . import _lqg_numba  # noqa: F401  (the compiled cho_solve)
+
         jit = numba.njit(cache=True, nogil=True)
         _COMPILED.extend((jit(forward_kernel), jit(backward_kernel)))
     return _COMPILED[0], _COMPILED[1]

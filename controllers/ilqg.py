@@ -12,25 +12,31 @@ linearization undoes the jump — a three-link arm's wrist flips from one side t
 
 :func:`ilqg` iterates from a real path, the plant's noise-free run (``rollout``), and
 
-1. solves P(x̄, ū) for the gains L*, K* (:func:`mjofc.controllers.lqg.solve_finite_horizon`),
-   with μ (x - x̄)' M (x - x̄) added to every Q[t] when μ > 0 (``metric`` M): a proximal term
-   that shortens the step where the model is wrong — the regularization of the next state
-   that Tassa et al. (2012, §II-F) prefer to a control-Hessian one;
+1. solves P(x̄, ū) for the gains L*, K* (:func:`mjofc.controllers.lqg.solve_finite_horizon`);
+   when μ > 0 the step's planned mean path is instead that of the control law optimal with
+   μ (x - x̄)' M (x - x̄) added to every Q[t] (``metric`` M; one backward pass with K*): a
+   proximal term that shortens the step where the model is wrong — the regularization of
+   the state rather than of the control Hessian that Tassa et al. (2012, §II-F) prefer. It
+   shapes the step only: the gains stay L*, K* (its variance part would stiffen them);
 2. searches on the feedforward change (Todorov & Li 2005, §4): the policy
-   u = ū + α k - L* (x - x̄), k = -L* x̄ - ū, i.e. u = -L* x + l with
-   l[t] = (1 - α)(ū[t] + L*[t] x̄[t]); α = 1 is the full step, α = 0 reproduces the nominal
-   exactly. Each α is run on the plant and measured by :func:`merit`: the expected cost the
-   model predicts for the policy, its mean-path part replaced by the true cost of the run.
-   The first α, from 1 down, whose measure is below that of α = 0 is taken; after a
-   rejection the next α minimizes the parabola through the measures (safeguarded quadratic
-   interpolation, Nocedal & Wright 2006, §3.5). The (regularized) model's cost falls
-   monotonically from α = 0 to 1, the run departs from the model only at second order in α,
-   and the regularization's mean part has no slope at α = 0; so unless the path is
-   stationary a small enough α lowers the measure: every iteration makes progress;
+   u = ū + α k - L* (x - x̄), k the change that makes L* follow the planned path
+   (k = -L* x̄ - ū without regularization), i.e. u = -L* x + l with l interpolating between
+   the feedforward that reproduces the nominal (α = 0) and the full step (α = 1). Each α is
+   run on the plant and measured by :func:`merit`: the expected cost the model predicts for
+   the policy, its mean-path part replaced by the true cost of the run. The first α, from 1
+   down, whose measure is below that of α = 0 is taken (an unregularized full step that
+   changes it by less than ``cost_tol`` is taken too: the measure cannot tell it from the
+   nominal, the fixed point can); after a rejection the next α minimizes the parabola
+   through the measures (safeguarded quadratic interpolation, Nocedal & Wright 2006, §3.5).
+   The (regularized) model's cost falls monotonically from α = 0 to 1, the run departs from
+   the model only at second order in α, and the regularization's mean part has no slope at
+   α = 0; so unless the path is stationary a small enough α lowers the measure: every
+   iteration makes progress;
 3. adapts μ by the trust-region rule on ρ, the full step's measured decrease over the
    model's (Nocedal & Wright 2006, §4.1): more where ρ < 1/4 (at least the μ that gives the
    model the measured curvature along the step), a third less where ρ > 3/4, 0 below
-   ``mu_min``; when no α is accepted μ grows and the step is solved again;
+   ``mu_min``; when no α is accepted μ grows and the step is planned again (at most
+   :data:`MAX_RESOLVES` times);
 4. has converged when an unregularized full step changes the path by at most ``path_tol``
    (``distance``, e.g. metres of hand path) and the measure by at most ``cost_tol``
    (relative): the path is then a fixed point of the relinearization and the policy the LQG
@@ -80,7 +86,7 @@ class ILQGIteration:
 @dataclass(frozen=True, eq=False)
 class ILQGResult:
     """policy: gains L (N-1, m, n), K (N-1, n, p), feedforward l (N-1, m) (zero after a full
-    step), ``policy.problem`` its design model (``solve_fn``'s problem for ``design_problem``,
+    unregularized step), ``policy.problem`` its design model (``solve_fn``'s problem for ``design_problem``,
     the ``linearize`` result along ``design_path`` = (x, u) it was solved on); problem: the
     plant linearized along the policy's own noise-free path ``x_path`` (N, n), ``u_path``
     (N-1, m); expected_cost: the policy's measure (:func:`merit`); history: one
@@ -244,7 +250,8 @@ def ilqg(linearize: Callable, rollout: Callable, x_path, u_path, *, solve_fn=Non
             break
         if metric is not None:
             mu = _schedule(mu, fit, mu_min, at_fixed_point=alpha == 1.0 and dpath <= path_tol)
-    result = ILQGResult(policy=policy, design_problem=design, design_path=design_path, problem=P, x_path=x, u_path=u, expected_cost=J,
+    result = ILQGResult(policy=policy, design_problem=design, design_path=design_path, problem=P, x_path=x,
+                        u_path=u, expected_cost=J,
                         iterations=len(history) - 1, converged=converged, history=tuple(history), message=message)
     if not converged:
         text = f"iterative LQG did not converge: {message}; the last accepted policy is returned"

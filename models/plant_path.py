@@ -64,7 +64,8 @@ def rollout(lqg: LQGModel, model: mujoco.MjModel, policy, x1=None) -> tuple[np.n
             x[t + 1, b["qpos"]] = data.qpos - lin.qpos0
             x[t + 1, b["qvel"]] = data.qvel - lin.qvel0
             x[t + 1, b["act"]] = data.act - lin.act0
-            if not np.isfinite(x[t + 1]).all() or not abs(data.time - (t + 1) * model.opt.timestep) < 0.5 * model.opt.timestep:
+            dt = model.opt.timestep
+            if not np.isfinite(x[t + 1]).all() or not abs(data.time - (t + 1) * dt) < 0.5 * dt:  # MuJoCo resets a blow-up
                 raise FloatingPointError(f"the noise-free run diverged at step {t + 1}")
     return x, u
 
@@ -88,7 +89,7 @@ class PathLinearizer:
     re-linearized along the path (:func:`~mjofc.models.lqg_model.along_path`, each state
     linearized once by :func:`~mjofc.models.lqg_model.linearize_along`), the cost
     ``cost(x_path, lins) -> Q (N, n, n)`` stated along it, effort ``R`` and the process noise
-    ``process_cov``. :meth:`model` gives the :class:`LQGModel` along a path (the internal model
+    ``process_cov``. :meth:`lqg_along` gives the :class:`LQGModel` along a path (the internal model
     to run a policy solved on that path's problem with)."""
 
     def __init__(self, lqg: LQGModel, model: mujoco.MjModel, cost: Callable, R, *, process_cov=None):
@@ -105,6 +106,6 @@ class PathLinearizer:
         tv, lins, x_path = self._along(x_path, u_path)
         return tv.problem(self.cost(x_path, lins), self.R, process_cov=self.process_cov)
 
-    def model(self, x_path, u_path) -> LQGModel:
+    def lqg_along(self, x_path, u_path) -> LQGModel:
         """The time-varying :class:`LQGModel` along the path."""
         return self._along(x_path, u_path)[0]

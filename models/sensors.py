@@ -159,7 +159,12 @@ class _RowProduct:
 class DelayRunner:
     """A sensor's delay system z' = Ad z + Bd s, y = Hd z + Fd s + noise, run on stacked rows
     [z s] (trials, nz + p) as two products, y = [z s] Dy and z' = [z s] Dz, written into given
-    arrays (no temporaries in the closed loop's hot loop)."""
+    arrays (no temporaries in the closed loop's hot loop).
+
+    :meth:`step` is :meth:`read` then :meth:`advance`. Where Fd = 0 (a delay of at least one
+    step, or a filter chain) the reading y depends on z alone (``current`` is False): the
+    closed loop reads y out before the plant's step and writes s into the row after it, when
+    MuJoCo's step has computed the sensors of the state it started from."""
 
     def __init__(self, system, noise_sd):
         Ad, Bd, Hd, Fd = system
@@ -167,18 +172,29 @@ class DelayRunner:
         self.Dz = _RowProduct(np.vstack([Ad.T, Bd.T]))
         self.nz, self.p = Ad.shape[0], Hd.shape[0]
         self.sd = np.asarray(noise_sd, float) if any(noise_sd) else None
+        self.current = bool(np.any(Fd))  # y reads the current s, not only the delay states
 
-    def step(self, row: np.ndarray, rng: np.random.Generator, y: np.ndarray, z_next: np.ndarray,
-             noise: np.ndarray | None = None) -> None:
-        """From ``row`` = [z s] write the noisy reading into ``y`` (trials, p) and the next
-        delay state into ``z_next`` (trials, nz); ``noise``: optional (trials, p) scratch."""
+    def read(self, row: np.ndarray, rng: np.random.Generator, y: np.ndarray, noise: np.ndarray | None = None) -> None:
+        """The noisy reading y = [z s] Dy + noise into ``y`` (trials, p); ``noise``: optional
+        (trials, p) scratch. The s part of ``row`` must be finite (it is multiplied by zero
+        where ``current`` is False)."""
         self.Dy(row, out=y)
         if self.sd is not None:
             noise = np.empty(y.shape) if noise is None else noise
             rng.standard_normal(out=noise)
             noise *= self.sd
             y += noise
+
+    def advance(self, row: np.ndarray, z_next: np.ndarray) -> None:
+        """The next delay state z' = [z s] Dz into ``z_next`` (trials, nz)."""
         self.Dz(row, out=z_next)
+
+    def step(self, row: np.ndarray, rng: np.random.Generator, y: np.ndarray, z_next: np.ndarray,
+             noise: np.ndarray | None = None) -> None:
+        """From ``row`` = [z s] write the noisy reading into ``y`` (trials, p) and the next
+        delay state into ``z_next`` (trials, nz); ``noise``: optional (trials, p) scratch."""
+        self.read(row, rng, y, noise)
+        self.advance(row, z_next)
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """Infinite-horizon OFC (Li et al. 2018) against independent routes: scipy's continuous Riccati
 solvers, the Phillis (1985) equations, local optimality of the exact cost, and Euler–Maruyama."""
 
+import sys
 import warnings
 
 import numpy as np
@@ -268,7 +269,7 @@ def test_mean_square_radius_converges_where_power_iteration_oscillates():
 def test_no_step_that_raises_the_cost_is_accepted(monkeypatch):
     """Regression: a step that still raised the cost after ten halvings was accepted. The costs of
     the accepted iterates (the steady states the next gain update starts from) never rise."""
-    from mjofc.controllers.infinite_horizon import solver, start
+    from mjofc.controllers.infinite_horizon import solver
     costs, accepted = {}, []
     real_ss, real_gains = solver.steady_state, solver._gains
 
@@ -281,8 +282,9 @@ def test_no_step_that_raises_the_cost_is_accepted(monkeypatch):
         accepted.append(costs[id(P)][1])
         return real_gains(sys, P, S, R, *a, **k)
 
-    monkeypatch.setattr(solver, "steady_state", ss)
-    monkeypatch.setattr(start, "steady_state", ss)
+    for name, mod in list(sys.modules.items()):   # every module of the solver that evaluates costs
+        if name.startswith("mjofc.controllers.infinite_horizon.") and getattr(mod, "steady_state", None) is real_ss:
+            monkeypatch.setattr(mod, "steady_state", ss)
     monkeypatch.setattr(solver, "_gains", gains)
     A, B, Q, R, U, kw = single_joint()
     pol = solve_infinite_horizon(A, B, Q, R, U, **kw)

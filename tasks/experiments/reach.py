@@ -261,7 +261,7 @@ def solve_setup(s: ReachSetup, **driver) -> TaskReach:
         result = ilqg(s.linearize, s.rollout, s.x0, s.u0, solve_fn=s.design, distance=s.distance,
                       metric=metric, const=s.lqg0.blocks["const"].start, max_iter=s.passes, **driver)
         path, policy = result.design_path, result.policy
-    lqg = s.linearize.model(*path)  # the internal model: the plant along the path the policy was solved on
+    lqg = s.linearize.lqg_along(*path)  # the internal model: the plant along the path the policy was solved on
     q_end = s.lqg0.lin.qpos0 + policy.x_mean[-1, s.lqg0.blocks["qpos"]]
     return TaskReach(model=s.model, lqg=lqg, policy=policy, start=s.start, target=s.goal, q_target=q_end,
                      world_targets=s.goal[None], site=s.site, axes=s.axes, half_widths=s.half_widths,

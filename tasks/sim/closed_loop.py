@@ -8,6 +8,20 @@ over trials and one ``Batch.step()`` (no per-trial Python loop)::
     u = -L[t] x̂ + l[t]  → motor noise → muscle stage → ctrl;  perturbations → xfrc_applied
     Batch.step()
 
+How the plant is stepped (:func:`stepping`). The controller needs the readings s[t] of the state
+x[t] before the step from x[t]. ``mj_step`` computes the sensors of the state it starts from, so
+when y[t] depends on the delay states alone (every modality delayed by a step or more, or
+filtered: Fd = 0) and every sensor read is a function of the state alone (position and velocity
+sensors; the forces of actuators with activation dynamics, computed from ``act``, not ``ctrl``),
+s[t] is taken from step t's own computation, after it: one forward pass per step. Perturbation
+forces need the site's position and velocity before the step: then each step also computes the
+position and velocity stages of the new state (``mjSTAGE_VEL``), and the acceleration-stage
+readings of x[t] come from the step. Otherwise (a modality without delay, or a sensor that depends
+on the controls) each step ends with ``mj_forward`` of the new state (``mjSTAGE_ACC``). The three
+give the same numbers, bit for bit. The batch keeps no ``MjData`` per trial (``persistent=False``):
+each simulation's state is copied into a per-thread ``MjData`` that stays in cache, which steps
+several times faster than one ``MjData`` per trial for a thousand trials.
+
 Axis order of every result array: (trials, time, ...). ``x`` is the true state in the LQG
 model's coordinates (plant deviation, muscle, constant, sensor delay states), so results can be
 compared with the linear Monte Carlo of :mod:`mjofc.controllers.linear_sim`.
@@ -121,6 +135,39 @@ def _first_broken(qvel, clock, time: float, dt: float) -> int | None:
     return int(np.argmax(broken)) if broken.any() else None
 
 
+_POS_VEL = (int(mujoco.mjtStage.mjSTAGE_POS), int(mujoco.mjtStage.mjSTAGE_VEL))
+_ACTUATOR_FORCE_SENSORS = (int(mujoco.mjtSensor.mjSENS_ACTUATORFRC), int(mujoco.mjtSensor.mjSENS_JOINTACTFRC),
+                           int(mujoco.mjtSensor.mjSENS_TENDONACTFRC))
+
+
+def _state_only(model: mujoco.MjModel, rows: np.ndarray) -> bool:
+    """Whether the sensor values at ``rows`` of ``sensordata`` are functions of the state (qpos,
+    qvel, act) alone, whatever ``ctrl`` and the applied forces: position- and velocity-stage
+    sensors, and actuator forces where every actuator has activation dynamics (its force comes
+    from ``act``) and no ``actearly``."""
+    acts_from_state = bool(np.all(model.actuator_dyntype != int(mujoco.mjtDyn.mjDYN_NONE))
+                           and not np.any(model.actuator_actearly))
+    for i in range(model.nsensor):
+        adr, dim = int(model.sensor_adr[i]), int(model.sensor_dim[i])
+        if not np.any((rows >= adr) & (rows < adr + dim)) or int(model.sensor_needstage[i]) in _POS_VEL:
+            continue
+        if not (int(model.sensor_type[i]) in _ACTUATOR_FORCE_SENSORS and acts_from_state):
+            return False
+    return True
+
+
+def stepping(lqg: LQGModel, model: mujoco.MjModel, body: Sensorimotor) -> mujoco.mjtStage:
+    """The stage each ``Batch.step`` of the closed loop computes at the new state (see the module
+    docstring): ``mjSTAGE_NONE`` (readings taken from the step itself), ``mjSTAGE_VEL`` (the same,
+    with the position and velocity of the new state for perturbations) or ``mjSTAGE_ACC``."""
+    rows = np.concatenate([np.asarray(r, int).ravel() for r in lqg.sensor_rows]
+                          + [np.arange(sl.start, sl.stop) for sl in (*body.hand_pos_rows.values(),
+                                                                     *body.hand_vel_rows.values())])
+    if not (body.delayed and _state_only(model, rows)):
+        return mujoco.mjtStage.mjSTAGE_ACC
+    return mujoco.mjtStage.mjSTAGE_VEL if body.perturbations else mujoco.mjtStage.mjSTAGE_NONE
+
+
 def check_model_matches(lqg: LQGModel, model: mujoco.MjModel) -> None:
     """``model`` is the MJCF plant ``lqg`` was linearized from: the same dimensions (nq, nv, na,
     nu, sensor data), the sensors ``lqg`` reads under the same names at the same rows, and the
@@ -150,11 +197,12 @@ def check_model_matches(lqg: LQGModel, model: mujoco.MjModel) -> None:
 def _bytes_needed(lqg: LQGModel, internal: LQGModel, model: mujoco.MjModel, T: int, N: int, batch: bool) -> float:
     """Memory of a run: the (trials, time) records (plant state, commands, readings, x̂ u y, the
     delay states, and the true state x and its cost derived afterwards) and, unless a batch is
-    given, the batch's simulations (MuJoCo's per-simulation buffer, ``model.nbuffer``; the rest
-    of its arena is touched only in part)."""
+    given, the batch's simulations (a state row and the bound outputs, sensors and body
+    positions, per simulation; its ``MjData`` are per thread, not per simulation)."""
     floats = (model.nq + model.nv + model.na + 2 * model.nu + model.nsensordata + internal.n + internal.m + internal.p
               + 4 * lqg.n + lqg.p + lqg.m)
-    return 8.0 * T * N * floats + (T * float(model.nbuffer) if batch else 0.0)
+    per_sim = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION) + model.nsensordata + 3 * model.nbody
+    return 8.0 * T * N * floats + (8.0 * T * per_sim if batch else 0.0)
 
 
 #: A run whose mean realized cost exceeds this multiple of the linear model's expected cost is
@@ -204,8 +252,9 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
     ``qpos_offset`` (T, nq) or (nq,): initial displacement from the operating point.
     ``perturbations`` act through ``xfrc_applied``; ``gates`` switch modalities off in windows;
     ``jumps`` move target blocks (Li et al. 2018's target jumps).
-    ``batch``: a persistent ``mujoco.batch.Batch`` of ``model`` with ``n_trials`` simulations to
-    reuse (it is reset here), e.g. across the conditions of an experiment.
+    ``batch``: a ``mujoco.batch.Batch`` of ``model`` with ``n_trials`` simulations to reuse (it is
+    reset here), e.g. across the conditions of an experiment; by default a new one without
+    per-trial ``MjData`` (``persistent=False``, the faster here; both give the same numbers).
     Raises :class:`SimulationDiverged` naming the trial and step when the state becomes
     non-finite (NaN or inf), ``ValueError`` when the policy, the LQG model and the MuJoCo model
     do not match (:func:`check_model_matches`), and
@@ -242,7 +291,7 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
         mask = np.ones(T, bool) if jp.trials is None else np.asarray(jp.trials, bool)
         jump_plan.append((int(round(jp.time / dt)), jp.target, delta, mask))
     if batch is None:
-        batch = mujoco.batch.Batch(model, T, nthread=nthread, persistent=True)
+        batch = mujoco.batch.Batch(model, T, nthread=nthread, persistent=False)
     elif batch.nsim != T:
         raise ValueError(f"the batch has {batch.nsim} simulations; n_trials = {T}")
     arrays = PlantArrays(*(batch.bind(k) for k in ("qpos", "qvel", "act", "ctrl", "sensordata", "xfrc_applied")),
@@ -258,8 +307,15 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
     arrays.qvel[:] = lin.qvel0
     arrays.act[:] = lin.act0
     arrays.ctrl[:] = lin.ctrl0
-    batch.forward()
-    stage = mujoco.mjtStage.mjSTAGE_ACC  # actuatorfrc and framelinvel sensors are current
+    batch.forward()  # the readings of the first state
+    stage = stepping(lqg, model, body)
+    lagged = stage != mujoco.mjtStage.mjSTAGE_ACC  # the readings of x[t] come with step t
+    if stage == mujoco.mjtStage.mjSTAGE_VEL:  # after a step: position, velocity of x[t+1]; the rest of x[t]
+        readings = np.empty_like(arrays.sdata)
+        later = ~np.isin(model.sensor_needstage, _POS_VEL)
+        late_rows = np.repeat(later, model.sensor_dim)  # per sensordata row
+    else:
+        readings = arrays.sdata
     body.start(arrays, rows=N)  # a row per time step: the record of the delay states
     est.reset(rows=N)  # the record of x̂, u and y
     goal = {name: np.tile(est.x1[lqg.blocks[name]], (T, 1)) for name in lqg.target_names}  # true targets
@@ -277,12 +333,14 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
     rec_sd = np.empty((N, T, sd_hi - sd_lo))  # the readings that cover the hand paths (views of it)
     pert_out = {site: np.zeros((N - 1, T, 3)) for site in body.force}
 
-    def record(t):
+    def record(t):  # the state at step t (the readings: record_readings)
         rec["qpos"][t], rec["qvel"][t], rec["act"][t] = arrays.qpos, arrays.qvel, arrays.act
         rec_g[t] = body.g
-        rec_sd[t] = arrays.sdata[:, sd_lo:sd_hi]
         for name, gv in goal.items():
             rec_goal[name][t] = gv
+
+    def record_readings(t, sdata):
+        rec_sd[t] = sdata[:, sd_lo:sd_hi]
 
     # small matrix products over 1,000 trials: one BLAS thread is faster, and it leaves the
     # cores to the batch's physics threads instead of spinning beside them
@@ -294,7 +352,11 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
                     goal[name][mask] += delta
                     est.move_target(name, delta, mask)  # the target is seen: the estimate jumps too
             record(t)
-            y = body.sense(rng, out=est.y_slot)  # y and u straight into the estimator's row
+            if lagged:  # y[t] from the delay states; s[t] is taken after the step
+                y = body.read_out(rng, out=est.y_slot)  # y and u straight into the estimator's row
+            else:
+                record_readings(t, arrays.sdata)
+                y = body.sense(rng, out=est.y_slot)
             u = est.control(t, out=est.u_slot)
             body.act(u, rng, time, out=rec_un[t])
             rec_ctrl[t] = arrays.ctrl
@@ -306,14 +368,24 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
                     "stabilize this plant (check that L, K and the internal model match it)")
             for site, F in body.force.items():
                 pert_out[site][t] = F
+            if readings is not arrays.sdata:
+                np.copyto(readings, arrays.sdata)  # x[t]'s positions and velocities
             batch.step(stage=stage)
             bad = _first_broken(arrays.qvel, clock, (t + 1) * dt, dt)
             if bad is not None:
                 raise SimulationDiverged(
                     f"simulation diverged (non-finite or reset state) in trial {bad} at step {t + 1} "
                     f"(t = {(t + 1) * dt:.3f} s); reduce the perturbation or feedback gains, or the time step")
+            if lagged:  # the step computed the sensors of x[t], the state it started from
+                if readings is not arrays.sdata:
+                    np.copyto(readings, arrays.sdata, where=late_rows)
+                body.advance(readings)
+                record_readings(t, readings)
             est.update(u, y, t, gate_mask(internal, gates, time))
         record(N - 1)
+        if lagged:
+            batch.forward()  # the readings of the last state (the other routes' last step computes them)
+        record_readings(N - 1, arrays.sdata)
 
     def trials_first(a):  # a (trials, time, ...) view of a time-major buffer, no copy
         return np.swapaxes(a, 0, 1)

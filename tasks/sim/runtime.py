@@ -92,7 +92,11 @@ class Sensorimotor:
     Each modality's delay system runs through its sensor model's
     :class:`~mjofc.models.sensors.DelayRunner` on the stacked row [z s] (trials, nz + p), with
     z' written straight into the next row. The rows are preallocated, per modality, and used in
-    turn (see :meth:`start`). ``z`` holds views of the current rows."""
+    turn (see :meth:`start`). ``z`` holds views of the current rows.
+
+    :meth:`sense` takes the readings s of the current state, gives y and advances z. Where every
+    modality is :attr:`delayed` (y depends on z alone), the closed loop splits it:
+    :meth:`read_out` gives y before the plant's step and :meth:`advance` takes s after it."""
 
     def __init__(self, lqg: LQGModel, model, n_trials: int, *, perturbations=(), hand_sites=None):
         if model.nu != lqg.lin.B.shape[1] or model.nv != lqg.lin.blocks["qvel"].stop - lqg.lin.blocks["qvel"].start:
@@ -134,7 +138,7 @@ class Sensorimotor:
         self.arrays, self._n_rows = arrays, max(int(rows), 2)
         self._rows, self._noise, self.z = [], [], []
         for (cols, r, s0r, run), sm in zip(self._read, self.lqg.sensor_models):
-            buf = np.empty((self._n_rows, self.T, run.nz + run.p))  # [z s] per step
+            buf = np.zeros((self._n_rows, self.T, run.nz + run.p))  # [z s] per step (s finite before read)
             z = buf[0, :, :run.nz]
             z[:] = sm.start(arrays.sdata[:, r] - s0r, self.dt)
             self._rows.append(buf)
@@ -148,19 +152,44 @@ class Sensorimotor:
         """Per modality, the delay states z of every row, (rows, T, nz)."""
         return [buf[:, :, :z.shape[1]] for buf, z in zip(self._rows, self.z)]
 
+    @property
+    def delayed(self) -> bool:
+        """Whether every modality's reading y depends on its delay states alone (Fd = 0: a delay
+        of at least one step, or a filter chain), not on the current sensor values."""
+        return not any(run.current for *_, run in self._read)
+
     def sense(self, rng: np.random.Generator, out: np.ndarray | None = None) -> np.ndarray:
-        """What the controller receives now, y (T, p) (written into ``out`` if given); advances
-        the sensory delay states."""
-        y = np.empty((self.T, self.lqg.p)) if out is None else out
-        sd, cur = self.arrays.sdata, self._cur
-        nxt = (cur + 1) % self._n_rows
-        for i, (cols, r, s0r, run) in enumerate(self._read):
-            zs = self._rows[i][cur]
-            np.subtract(sd[:, r], s0r, out=zs[:, run.nz:])
-            self.z[i] = self._rows[i][nxt, :, :run.nz]
-            run.step(zs, rng, y[:, cols], self.z[i], self._noise[i])   # the sensor model's own step
-        self._cur = nxt
+        """What the controller receives now, y (T, p) (written into ``out`` if given), from the
+        current MuJoCo readings (``arrays.sdata``); advances the sensory delay states."""
+        self._take(self.arrays.sdata)
+        y = self.read_out(rng, out)
+        self._advance()
         return y
+
+    def read_out(self, rng: np.random.Generator, out: np.ndarray | None = None) -> np.ndarray:
+        """y (T, p) from the current rows (written into ``out`` if given), drawing the sensor
+        noise; with :attr:`delayed` modalities, before the current readings are known."""
+        y = np.empty((self.T, self.lqg.p)) if out is None else out
+        for i, (cols, r, s0r, run) in enumerate(self._read):
+            run.read(self._rows[i][self._cur], rng, y[:, cols], self._noise[i])  # the sensor model's own read-out
+        return y
+
+    def advance(self, readings: np.ndarray) -> None:
+        """Take the MuJoCo readings (T, nsensordata) of the current state and advance the delay
+        states (after :meth:`read_out`)."""
+        self._take(readings)
+        self._advance()
+
+    def _take(self, readings: np.ndarray) -> None:
+        for i, (cols, r, s0r, run) in enumerate(self._read):
+            np.subtract(readings[:, r], s0r, out=self._rows[i][self._cur, :, run.nz:])
+
+    def _advance(self) -> None:
+        cur, nxt = self._cur, (self._cur + 1) % self._n_rows
+        for i, (cols, r, s0r, run) in enumerate(self._read):
+            self.z[i] = self._rows[i][nxt, :, :run.nz]
+            run.advance(self._rows[i][cur], self.z[i])
+        self._cur = nxt
 
     def act(self, u: np.ndarray, rng: np.random.Generator, time: float, out: np.ndarray | None = None) -> np.ndarray:
         """Send commands u (T, m): motor noise, muscle stage, ``ctrl``; perturbations into

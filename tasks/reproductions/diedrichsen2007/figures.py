@@ -247,8 +247,8 @@ def comparison_figure(ctx, exps, runs, metrics):
     velocities (field run minus no-field run; the MuJoCo hands' planned paths are not straight)."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(3, 4, figsize=(17, 9.5), sharex="row", sharey="row",
-                             gridspec_kw={"height_ratios": [0.6, 1, 1]})
+    fig, axes = plt.subplots(3, 4, figsize=(17, 9), sharex="row", sharey="row", layout="constrained",
+                             gridspec_kw={"height_ratios": [0.45, 1, 1]})
     for j, c in enumerate(CURSORS):
         ce, cm = 2 * j, 2 * j + 1
         for d in DIRECTIONS:
@@ -287,7 +287,8 @@ def comparison_figure(ctx, exps, runs, metrics):
     axes[2, 0].set_ylabel("lateral velocity change,\nunperturbed hand (m/s)")
     axes[1, 0].legend(fontsize=7)
     fig.suptitle(f"Euclidean model (Suppl. S1–S10) and MuJoCo pair: field b = {FIELD_GAIN:g} N·s/m on the left hand, "
-                 f"k = {STIFFNESS:g} N/m.\nPaths (grey: no field); velocities: field run minus no-field run")
+                 f"k = {STIFFNESS:g} N/m; noise-free runs.\nPaths (grey: no field); velocities: field run minus "
+                 "no-field run")
     ctx.save_figure(fig, "euclidean_vs_mujoco")
 
 
@@ -348,5 +349,6 @@ def fit_figure(ctx, t, v, res) -> None:
     ax1.axvline(res.stiffness, color="tab:red", ls="--", lw=1, label="fitted")
     ax1.set_xlabel("stiffness (N/m)"), ax1.set_ylabel("sum of squared residuals (m²/s²)")
     ax1.legend(fontsize=8), ax1.grid(alpha=0.3)
-    fig.suptitle("Stiffness fit (two cursors): least squares on the perturbed hand's lateral velocity")
+    fig.suptitle(f"Stiffness fit (two cursors, {ctx.plant} plant, field b = {FIELD_GAIN:g} N·s/m on the left hand): "
+                 "least squares on the perturbed hand's lateral velocity")
     ctx.save_figure(fig, "fit")

@@ -22,11 +22,13 @@ Claims (criteria in :mod:`.common`: 3 standard errors): terminal vision more acc
 initial vision; terminal ≈ full and initial ≈ none (no difference of 3 s.e.); and, as a
 departure, Fig. 3's smaller gap for slow trials. At 0.5 m the grouping puts ≈ 9 % of the
 trials below 0.45 s and ≈ 40 % above 0.6 s (the paper: "about a quarter" each), so the fast
-groups hold ≈ 80–110 trials per condition and their s.d. has a ≈ 13 % s.e. The gap is smaller
-for slow trials in the point estimate, but the difference of the gaps is 1.4 s.e. in the
-default run (1,000 trials, seed 0: fast 11.9 ± 1.5 mm, slow 9.7 ± 0.5 mm; seeds 1–4: 2.9, 2.9,
-0.9, 4.6 s.e.), and at 1 s it goes the other way (−2.1 s.e.). The departure records that the
-difference does not reach 3 s.e. either way (``endpoint_sd_gap_difference_se`` in (−3, 3)).
+groups hold ≈ 80–110 trials per condition and their s.d. has a ≈ 13 % s.e. The slow trials'
+gap is the smaller one in every run seen, but at the paper's 1,000 trials the difference of the
+gaps (``endpoint_sd_gap_difference_se``, in s.e.) reaches 3 s.e. in only some of them: linear
+plant, seeds 0–4: 1.40, 2.90, 2.86, 0.88, 4.56; MuJoCo plant, seed 0: 3.28 (mean 2.6, s.d.
+1.3). At 1 s the gaps do not differ that way (seed 0: −2.1 s.e. linear, −1.1 MuJoCo). The
+departure records the difference as 2.6 ± 3 × 1.3 s.e. (:data:`GAP_RECORDED`): the claim's
+direction is reproduced, its significance at the paper's trial count is not reliable.
 """
 
 from __future__ import annotations
@@ -43,6 +45,10 @@ from .figures import plot_fig1, plot_fig2, plot_fig3
 FIG1_WINDOW = 1.2              # s simulated (end points at 1 s, durations need > 1 s)
 FAST_MAX, SLOW_MIN = 0.45, 0.6  # s, Fig. 3 groups
 VISION_CONDITIONS = ("full", "none", "initial", "terminal")
+# the Fig. 3 departure's record: the difference of the gaps in s.e. at 1,000 trials, mean and
+# s.d. over linear seeds 0–4 and MuJoCo seed 0 (module docstring); as recorded within 3 s.d.
+GAP_RECORDED = (2.6, 1.3)
+GAP_RANGE = (GAP_RECORDED[0] - 3 * GAP_RECORDED[1], GAP_RECORDED[0] + 3 * GAP_RECORDED[1])
 
 
 # --- build -----------------------------------------------------------------------------------
@@ -162,11 +168,11 @@ def fig1_3(ctx):
                   quote="the differences in end-point accuracy between the initial/no-vision conditions and the "
                         "terminal/full vision conditions were smaller for the slow trials",
                   where="Fig. 3; §2.1",
-                  reason="the slow trials' gap is the smaller one in the point estimate, but the fast groups are small "
-                         "(≈ 9 % of the trials at the 0.5-m reach, not the paper's quarter), so the difference of "
-                         "the gaps stays within 3 s.e. at 1,000 trials (seed 0: 1.4 s.e.; seeds 1–4: 2.9, 2.9, 0.9, "
-                         "4.6); at 1 s it is −2.1 s.e. (module docstring)",
-                  measured=z_gap if z_gap is not None else float("nan"), expected=(-SE_CRITERION, SE_CRITERION)),
+                  reason="the slow trials' gap is the smaller one, but the fast groups are small (≈ 9 % of the "
+                         "trials at the 0.5-m reach, not the paper's quarter), so at 1,000 trials the difference of "
+                         "the gaps reaches 3 s.e. only in some runs (linear seeds 0–4: 1.4, 2.9, 2.9, 0.9, 4.6 s.e.; "
+                         "MuJoCo seed 0: 3.3); at 1 s it does not appear (module docstring)",
+                  measured=z_gap if z_gap is not None else float("nan"), expected=GAP_RANGE),
         fingerprint_claim([r["fingerprint"] for r in res]),
     ]
     return metrics, claims

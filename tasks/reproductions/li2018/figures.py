@@ -57,7 +57,7 @@ def plot_fig2(ctx, t, sd_t, half):
     ax.set_xlim(0, ENDPOINT_TIME)
     ax.set_xlabel("time (s)"), ax.set_ylabel("s.d. of hand position (cm)")
     ax.legend()
-    ax.set_title("Fig. 2: positional s.d. against time (dotted: half path)")
+    ax.set_title(f"Fig. 2: positional s.d. against time\n({ctx.trials} trials per condition; dotted: half path)")
     ctx.save_figure(fig, "fig2")
 
 
@@ -102,7 +102,7 @@ def plot_jumps(ctx, fig_no, conds, res, end_m):
         ax1.plot(t, r["v"].mean(0), "b-", lw=1.8)
         for tj, _ in c.jumps:
             ax1.axvline(tj, color="g", ls="--")
-        label = f"no jump (target {start:.1f} m)" if not c.jumps else f"jump at {c.jumps[0][0]:.1f} s"
+        label = f"no jump\n(target {start:.1f} m)" if not c.jumps else f"jump at {c.jumps[0][0]:.1f} s"
         ax0.set_ylabel(f"{label}\nposition (m)")
         ax1.set_ylabel("velocity (m/s)")
     axes[-1, 0].set_xlabel("time (s)"), axes[-1, 1].set_xlabel("time (s)")
@@ -116,7 +116,7 @@ def plot_jumps(ctx, fig_no, conds, res, end_m):
 def plot_fig6(ctx, conds, res, blind):
     """Fig. 6: jump and no jump inside the ``blind`` window (start, end) s, hand invisible."""
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(2, 2, figsize=(10, 5.5), sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(10, 5.5), sharex=True, layout="constrained")
     for row, (c, r) in enumerate(zip(conds, res)):
         t = np.arange(r["e"].shape[1]) * DT
         target = target_position(c, t, ARM_DISTANCE)
@@ -130,10 +130,11 @@ def plot_fig6(ctx, conds, res, blind):
         for ax in (ax0, ax1):
             for b in blind:
                 ax.axvline(b, color="k", ls=":", lw=1)
-        ax0.set_ylabel(f"{c.name}\nposition (m)")
+        ax0.set_ylabel(f"{'jump' if c.jumps else 'no jump'}\nposition (m)")
         ax1.set_ylabel("velocity (m/s)")
     axes[1, 0].set_xlabel("time (s)"), axes[1, 1].set_xlabel("time (s)")
-    fig.suptitle("Fig. 6: jump of 0.05 m inside a 50-ms blind window, hand invisible")
+    fig.suptitle(f"Fig. 6: target {ARM_DISTANCE:g} m away, jump of 0.05 m inside a {1e3 * (blind[1] - blind[0]):.0f}-ms "
+                 f"blind window (dotted), hand invisible\n{res[0]['e'].shape[0]} trials per row, one policy; green: target")
     ctx.save_figure(fig, "fig6")
 
 
@@ -145,7 +146,7 @@ def _cond_label(c: Condition) -> str:
 def plot_fig7(ctx, conds, res, fits):
     """Fig. 7: three single-trial velocity profiles per condition with their submovements."""
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(len(conds), 3, figsize=(11, 2.1 * len(conds)), sharex=True)
+    fig, axes = plt.subplots(len(conds), 3, figsize=(11, 2.1 * len(conds)), sharex=True, layout="constrained")
     for row, (c, r, fc) in enumerate(zip(conds, res, fits)):
         for col in range(3):
             ax = axes[row, col]
@@ -162,7 +163,8 @@ def plot_fig7(ctx, conds, res, fits):
             ax.set_xlim(0, 1.0)
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
-    fig.suptitle("Fig. 7: decomposition at 99 % variance explained (red simulated, blue fit and submovements)")
+    fig.suptitle(f"Fig. 7: decomposition at 99 % variance explained, the first 3 of {res[0]['v'].shape[0]} trials per "
+                 "far-jump condition of Fig. 4\n(red simulated, blue fit and submovements)")
     ctx.save_figure(fig, "fig7")
 
 

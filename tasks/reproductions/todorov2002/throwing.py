@@ -48,6 +48,11 @@ BALL_TARGET = (2.2, 0.0)                                     # m
 TRACK_POINTS = 10
 # Sim 6 sensitivity (reported, not a claim): the tracking weight times these factors
 TRACK_WEIGHT_SCALES = (0.1, 0.3, 1.0, 3.0, 10.0)
+# the sweep's solver tolerance: at 10 × the weight the iteration's relative cost change stops
+# falling near 1e-11 (roundoff) and never meets 1e-12 together with the gains; 1e-10 is met at
+# every scale in ≤ 11 iterations, and further iterations only wander (the end/peak ratio by
+# ~1e-6 over 5,000), so the sweep's numbers are good to about 1e-6
+SWEEP_RTOL = 1e-10
 FIG4_WINDOW_MS = (400, 900)
 DATA_END_RELEASE_RATIO = 7.6                                 # experiment 4 (main text)
 NEAR_ZERO = 0.05     # "almost zero": below 5 % of the common-scale peak (a twentieth of Fig. 4b's axis)
@@ -154,7 +159,7 @@ def tracking_weight_sweep(opt, plant, ball, scales=TRACK_WEIGHT_SCALES) -> dict:
     peak_opt = _window(throw_stats(opt, plant, ball)["det"]).max()
     ratio, common, ball_rms = [], [], []
     for s in scales:
-        st = throw_stats(solve(tracking_task(mean_pos, plant, s)[0]), plant, ball)
+        st = throw_stats(solve(tracking_task(mean_pos, plant, s)[0], rtol=SWEEP_RTOL), plant, ball)
         ratio.append(float(st["det"][-1] / _window(st["det"]).max()))
         common.append(float(st["det"][-1] / peak_opt))
         ball_rms.append(st["ball_rms"])
