@@ -251,10 +251,12 @@ def _kernel_arrays(problem: LQGProblem) -> tuple:
         problem.internal_cov, problem.Q, problem.R, problem.x1, problem.S1))
 
 
-def _gains(problem, name: str, value, shape: tuple) -> np.ndarray:
-    """Gains checked against the problem (the compiled kernels do not check bounds)."""
+def _gains(problem, name: str, value) -> np.ndarray:
+    """Gains L or K checked against the problem (the compiled kernels do not check bounds)."""
     if not isinstance(problem, LQGProblem):
         raise TypeError(f"problem must be an LQGProblem (from make_problem); got {type(problem).__name__}")
+    N, n, m, p = problem.N, problem.n, problem.m, problem.p
+    shape = (N - 1, m, n) if name == "L" else (N - 1, n, p)
     arr = as_array(name, value, copy=False)
     check_shape(name, arr, shape, f"gains for the problem's N = {problem.N}, n = {problem.n}, "
                 f"m = {problem.m}, p = {problem.p}")
@@ -267,7 +269,7 @@ def forward_pass(problem: LQGProblem, L: np.ndarray, *, backend: str = "auto") -
     ``backend``: ``"numba"`` (compiled), ``"numpy"`` (the same kernel interpreted) or
     ``"auto"`` (numba when it imports); see :mod:`mjofc.controllers._lqg_passes`."""
     forward, _ = passes(backend)
-    L = _gains(problem, "L", L, (problem.N - 1, problem.m, problem.n))
+    L = _gains(problem, "L", L)
     arrays = _kernel_arrays(problem)
     return forward(*arrays[:8], *arrays[10:], L)
 
@@ -276,7 +278,7 @@ def backward_pass(problem: LQGProblem, K: np.ndarray, *, backend: str = "auto") 
     """The control gains L (N-1, m, n) optimal for filter gains K, and the exact expected cost
     of the pair (K, L) (T&J Suppl. eq 3). ``backend`` as in :func:`forward_pass`."""
     _, backward = passes(backend)
-    K = _gains(problem, "K", K, (problem.N - 1, problem.n, problem.p))
+    K = _gains(problem, "K", K)
     L, cost = backward(*_kernel_arrays(problem), K)
     return L, float(cost)
 

@@ -25,22 +25,28 @@ Choices and findings:
   smooth peak never has). The path is noise-free, so any such sign change counts (a floor of
   1e-9 of the peak guards rounding only). The submovement count of a 13-s mean profile is not
   informative (it saturates at the fitter's maximum of 10), so it is not used.
-* Why the reach is slow (expected no-jump path, duration by the 0.5-cm/s criterion; each row
-  changes only what it names): printed 12.9 s (U in x/y pairs; the other completion of the five
-  printed entries also 12.9 s); R / 10 12.8 s (the control-dependent noise Y = 5 — force s.d.
-  ≈ 80 % of the command through the 50-ms muscle — dominates the effective effort cost
-  R + Y'SY); Y = 0 9.1 s and Y = Z = 0 (plain LQG) 9.7 s (Q/R alone gives a 10-N/m position
-  gain against b = 10 N·s/m); Q velocity entries / 100 10.7 s; Q position and velocity entries
-  swapped 5.2 s; Q position × 100 2.8 s; Q position × 10⁴ 0.86 s (100-ms jump), the fastest
-  single change tried and the only one at the paper's time scale. At × 100 and the printed
-  values the mean speed stays single-peaked without a shoulder for every jump time.
+* Why the reach is slow (expected path with a 100-ms jump, duration by the 0.5-cm/s criterion;
+  each row changes only what it names): printed 13.0 s (U in x/y pairs; the other completion of
+  the five printed entries also 12.9 s); R / 10 12.9 s (the control-dependent noise Y = 5 —
+  force s.d. ≈ 80 % of the command through the 50-ms muscle — dominates the effective effort
+  cost R + Y'SY); Y = 0 9.1 s and Y = Z = 0 (plain LQG) 9.7 s (no-jump path; Q/R alone gives
+  a 10-N/m position gain against b = 10 N·s/m); Q velocity entries / 100 10.8 s; Q position
+  and velocity entries swapped 5.2 s; Q position × 100 2.9 s; Q position × 10⁴ 0.86 s, the
+  fastest single change tried and the only one at the paper's time scale. In the printed model
+  and in the R / 10, Q-velocity / 100, swapped and Q-position × 100 rows the expected mean
+  speed has one peak and no shoulder at every jump time (features 0, 0, 0; the Y rows' shapes
+  were not measured).
 * Sensitivity run (every run, ``sensitivity_q_position_x1e4`` in the metrics): the policy
   re-solved with Q's position entries × 10⁴ and nothing else changed, its expected paths
-  measured like the printed model's. The iteration for it converges slowly (relative gain
-  changes ≈ 1e-3 per iteration for hundreds of iterations), so it is solved to a relative change
-  of the cost below 1e-5 and of the gains below 1e-2 per iteration (:data:`SENSITIVITY_TOL`);
-  continued to 100 iterations the 100-ms reach moves from 0.86 to 0.83 s. Its speed-shape
-  claim is reported with the printed model's, labelled as the sensitivity run.
+  measured like the printed model's. Its iteration converges slowly (relative gain changes
+  ≈ 1e-3 per iteration for hundreds of iterations), so it is solved to a relative change of the
+  cost below 1e-5 and of the gains below 1e-2 per iteration (:data:`SENSITIVITY_TOL`; 20
+  iterations). Continuing the same iteration to 100 and 200 iterations moves the durations from
+  0.86, 0.97, 1.07 s to 0.83, 0.96, 1.05 s and 0.81, 0.96, 1.03 s and leaves the speed features
+  at 0, 0, 1 (a shoulder after the 300-ms jump, 1.5 % of the peak deceleration, none for 100 or
+  200 ms): at the paper's time scale the shape claim holds by this criterion, weakly — the two
+  earlier jumps are as smooth as each other. Its speed-shape claim is reported beside the
+  printed model's departure, labelled as the sensitivity run.
 """
 
 from __future__ import annotations
