@@ -1,4 +1,4 @@
-"""The compiled :func:`mjofc.controllers._lqg_passes.cho_solve`: LAPACK's ``dpotrf``/``dpotrs``
+"""The compiled :func:`mjofc.controllers._cholesky.cho_solve`: LAPACK's ``dpotrf``/``dpotrs``
 from scipy's own LAPACK, called from numba-compiled code.
 
 The routines are bound by symbol name (``llvmlite.binding.add_symbol`` with the addresses that
@@ -14,7 +14,7 @@ import numpy as np
 from numba import types
 from numba.extending import get_cython_function_address, overload
 
-from ._lqg_passes import cho_solve
+from ._cholesky import cho_solve
 
 __all__: list = []
 

@@ -37,24 +37,12 @@ Array arguments, all float64 and C-contiguous (one compiled signature): A (T, n,
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg.lapack
+
+from ._cholesky import cho_solve
 
 __all__ = ["forward_kernel", "backward_kernel", "cho_solve", "passes", "numba_available", "BACKENDS"]
 
 BACKENDS = ("auto", "numba", "numpy")
-
-
-def cho_solve(S, Y):
-    """S^{-1} Y for a symmetric positive definite S, or None when S is not positive definite.
-
-    LAPACK's upper Cholesky factorization and solve (``dpotrf``/``dpotrs``, the routines of
-    ``scipy.linalg.cho_factor``/``cho_solve``; 20× faster than an SVD); the compiled kernels
-    call the same two routines (:mod:`mjofc.controllers._lqg_numba`)."""
-    c, info = scipy.linalg.lapack.dpotrf(S, lower=0, clean=0)
-    if info != 0:
-        return None
-    x, info = scipy.linalg.lapack.dpotrs(c, Y, lower=0)
-    return x
 
 
 def forward_kernel(A, B, H, C, D, Wxi, Wom, Weta, x1, S1, L):

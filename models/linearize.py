@@ -19,12 +19,14 @@ is O(eps²) and the rounding error O(1e-16/eps), both far below 1e-8.
 from __future__ import annotations
 
 import numbers
+import threading
+import weakref
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-__all__ = ["Linearization", "linearize", "check_linearizable", "site_ik"]
+__all__ = ["Linearization", "linearize", "linearize_data", "linearize_states", "check_linearizable", "scratch_data", "site_ik"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,20 +69,47 @@ def check_linearizable(model: mujoco.MjModel) -> None:
             )
 
 
+_SCRATCH = threading.local()
+
+
+def scratch_data(model: mujoco.MjModel) -> mujoco.MjData:
+    """A reusable ``MjData`` of ``model`` for this thread (``mujoco.MjData(model)`` costs ~2 ms
+    for the two-link arm, many times one ``mjd_transitionFD``).
+
+    One slot per thread, keyed on the model object (a weak reference): another model, or the
+    same one freed and a new one at its address, gets a new MjData. Threads never share one;
+    a forked process gets its own copy. The caller resets it (``mj_resetData``) before use:
+    its contents are whatever the last user left. It keeps the last model alive until the
+    thread linearizes another one."""
+    ref = getattr(_SCRATCH, "model", None)
+    if ref is None or ref() is not model:
+        _SCRATCH.data = mujoco.MjData(model)
+        _SCRATCH.model = weakref.ref(model)
+    return _SCRATCH.data
+
+
 def linearize(model: mujoco.MjModel, state=None, ctrl=None, *, eps: float = 1e-6,
-              centered: bool = True) -> Linearization:
+              centered: bool = True, data: mujoco.MjData | None = None) -> Linearization:
     """Linearize ``model`` at ``state`` and ``ctrl`` with ``mjd_transitionFD``.
 
     ``state``: a keyframe name (e.g. ``"start"``), a tuple (qpos, qvel, act), or None (the
     model's qpos0, zero velocity and activation). ``ctrl`` (nu,): the operating-point command
     (default: the activation, i.e. a command that holds the muscle force constant).
+    ``data``: a scratch ``MjData`` of ``model`` to work in (reset first; its contents are
+    overwritten); by default this thread's :func:`scratch_data`. Either way the numbers are
+    those of a fresh ``MjData``.
     """
     check_linearizable(model)
     if isinstance(eps, (bool, np.bool_)) or not isinstance(eps, numbers.Real):
         raise TypeError(f"linearize eps must be a real number (the finite-difference step); got {eps!r}")
     if not 0 < eps < np.inf:
         raise ValueError(f"linearize eps must be finite and > 0 (the finite-difference step, default 1e-6); got {eps}")
-    data = mujoco.MjData(model)
+    if data is None:
+        data = scratch_data(model)
+    elif not isinstance(data, mujoco.MjData) or data.qpos.shape != (model.nq,) or data.act.shape != (model.na,) \
+            or data.ctrl.shape != (model.nu,) or data.sensordata.shape != (model.nsensordata,):
+        raise ValueError("data must be an MjData of this model (mujoco.MjData(model)); got "
+                         + (type(data).__name__ if not isinstance(data, mujoco.MjData) else "one of another model"))
     if state is None:
         mujoco.mj_resetData(model, data)
     elif isinstance(state, str):
@@ -100,6 +129,7 @@ def linearize(model: mujoco.MjModel, state=None, ctrl=None, *, eps: float = 1e-6
                 raise ValueError(f"state {name} must have shape ({size},); got {v.shape}")
             if not np.isfinite(v).all():
                 raise ValueError(f"state {name} must be finite; got {v.tolist()}")
+        mujoco.mj_resetData(model, data)
         data.qpos[:], data.qvel[:], data.act[:] = qpos, qvel, act
     else:
         raise TypeError(f"state must be a keyframe name (str), None or a tuple (qpos, qvel, act); got {state!r}")
@@ -111,26 +141,69 @@ def linearize(model: mujoco.MjModel, state=None, ctrl=None, *, eps: float = 1e-6
     if not np.isfinite(ctrl).all():
         raise ValueError(f"ctrl must be finite (the operating-point command, nu = {model.nu}); got {ctrl.tolist()}")
     data.ctrl[:] = ctrl
+    return linearize_data(model, data, eps, centered)
+
+
+def linearize_data(model: mujoco.MjModel, data: mujoco.MjData, eps: float = 1e-6,
+                   centered: bool = True) -> Linearization:
+    """The linearization at the state and ``ctrl`` already set in ``data`` (everything else as
+    after ``mj_resetData``): the computation of :func:`linearize` without its checks of the
+    arguments. ``data`` is left one step further."""
+    state = (data.qpos[None].copy(), data.qvel[None].copy(), data.act[None].copy(), data.ctrl[None].copy())
+    return linearize_states(model, data, *state, eps=eps, centered=centered, reset=False)[0]
+
+
+def linearize_states(model: mujoco.MjModel, data: mujoco.MjData, qpos, qvel, act, ctrl, *,
+                     eps: float = 1e-6, centered: bool = True, reset: bool = True) -> list:
+    """Linearizations (as :func:`linearize`) at T states and commands, qpos (T, nq), qvel
+    (T, nv), act (T, na), ctrl (T, nu), in the scratch ``data`` of ``model``: the loop of
+    :func:`mjofc.models.lqg_model.linearize_along`, for a model that :func:`check_linearizable`
+    accepted and finite states.
+
+    Each state starts from the integration state of reset data (``mj_setState`` of every input
+    and the solver's warm start, ~1 µs where ``mj_resetData`` takes ~10 µs; the rest of MjData
+    is recomputed by the forward pass), so the numbers are those of a fresh ``MjData``
+    (``reset=False``: from the integration state ``data`` holds, e.g. a keyframe's). The
+    matrices of the T linearizations are views of stacks (T, ...) allocated once."""
+    T = len(qpos)
     nv, na, nu, ns = model.nv, model.na, model.nu, model.nsensordata
     nx = 2 * nv + na
-    A, B = np.zeros((nx, nx)), np.zeros((nx, nu))
-    C, D = np.zeros((ns, nx)), np.zeros((ns, nu))
-    mujoco.mj_forward(model, data)
-    s0 = data.sensordata.copy()
-    qpos0, qvel0, act0 = data.qpos.copy(), data.qvel.copy(), data.act.copy()
-    mujoco.mjd_transitionFD(model, data, eps, centered, A, B, C, D)
-    # the affine part: one step from the operating point
-    mujoco.mj_step(model, data)
-    c = np.zeros(nx)
-    mujoco.mj_differentiatePos(model, c[:nv], 1.0, qpos0, data.qpos)
-    c[nv:2 * nv] = data.qvel - qvel0
-    c[2 * nv:] = data.act - act0
+    A, B = np.zeros((T, nx, nx)), np.zeros((T, nx, nu))
+    C, D = np.zeros((T, ns, nx)), np.zeros((T, ns, nu))
+    c, s0 = np.zeros((T, nx)), np.zeros((T, ns))
+    # the operating points (the forward pass leaves qpos, qvel, act as set)
+    q0 = np.array(qpos, dtype=float).reshape(T, model.nq)
+    v0 = np.array(qvel, dtype=float).reshape(T, nv)
+    a0 = np.array(act, dtype=float).reshape(T, na)
+    u0 = np.array(ctrl, dtype=float).reshape(T, nu)
+    v1, a1 = np.zeros((T, nv)), np.zeros((T, na))  # after one step
+    if reset:
+        mujoco.mj_resetData(model, data)
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    reset = np.empty(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, reset, spec)
+    for t in range(T):
+        if t:
+            mujoco.mj_setState(model, data, reset, spec)
+        data.qpos[:], data.qvel[:], data.act[:], data.ctrl[:] = q0[t], v0[t], a0[t], u0[t]
+        mujoco.mj_forward(model, data)
+        s0[t] = data.sensordata
+        mujoco.mjd_transitionFD(model, data, eps, centered, A[t], B[t], C[t], D[t])
+        # the affine part: one step from the operating point
+        mujoco.mj_step(model, data)
+        mujoco.mj_differentiatePos(model, c[t, :nv], 1.0, q0[t], data.qpos)
+        v1[t], a1[t] = data.qvel, data.act
+    c[:, nv:2 * nv] = v1 - v0
+    c[:, 2 * nv:] = a1 - a0
     for name, M in (("A", A), ("B", B), ("C", C), ("c", c)):
-        if not np.all(np.isfinite(M)):
-            raise FloatingPointError(f"linearization produced non-finite {name}; the operating point may be unstable")
+        bad = ~np.isfinite(M).reshape(T, -1).all(axis=1)
+        if bad.any():
+            at = f" (state {int(np.argmax(bad))} of {T})" if T > 1 else ""
+            raise FloatingPointError(f"linearization produced non-finite {name}{at}; the operating point may be unstable")
     blocks = {"qpos": slice(0, nv), "qvel": slice(nv, 2 * nv), "act": slice(2 * nv, nx)}
-    return Linearization(A=A, B=B, C=C, D=D, c=c, s0=s0, qpos0=qpos0, qvel0=qvel0, act0=act0,
-                         ctrl0=ctrl, dt=float(model.opt.timestep), blocks=blocks)
+    dt = float(model.opt.timestep)
+    return [Linearization(A=A[t], B=B[t], C=C[t], D=D[t], c=c[t], s0=s0[t], qpos0=q0[t], qvel0=v0[t],
+                          act0=a0[t], ctrl0=u0[t], dt=dt, blocks=dict(blocks)) for t in range(T)]
 
 
 def site_ik(model: mujoco.MjModel, site: str, target, qpos_init, *, dims=(0, 1), tol: float = 1e-10,

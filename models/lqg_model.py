@@ -29,7 +29,7 @@ import mujoco
 import numpy as np
 
 from ..controllers.lqg import LQGProblem, make_problem
-from .linearize import Linearization, linearize
+from .linearize import Linearization, check_linearizable, linearize_states, scratch_data
 from .naming import sensor_names, sensor_slice
 from .sensors import MotorNoise, MuscleStage, SensorModel
 
@@ -346,27 +346,31 @@ def along_path(lqg: LQGModel, model: mujoco.MjModel, x_path, u_path, *, lins=Non
         lins = linearize_along(lqg, model, x_path, u_path)
     if len(lins) < N - 1:
         raise ValueError(f"lins must hold a linearization for each of the N-1 = {N - 1} steps; got {len(lins)}")
-    A = np.empty((N - 1,) + lqg.A.shape)
-    for t in range(N - 1):
-        xt, lin = x_path[t], lins[t]
-        dx = xt[P]
-        du = _command(lqg, xt, u_path, t)
-        if not np.allclose(lin.B, B_plant, atol=tol * max(1.0, np.abs(B_plant).max())):
-            raise ValueError(f"the plant's B changes along the path (step {t}: max change "
-                             f"{np.abs(lin.B - B_plant).max():.3g}); along_path handles a time-varying A only")
-        dC = np.abs(lin.C[rows] - lin0.C[rows]).max(axis=1)
-        if lqg.muscle is not None:  # the sensed part that depends on ctrl (the muscle state)
-            dC = np.maximum(dC, np.abs(lin.D[rows] - lin0.D[rows]).max(axis=1))
-        if dC.max() > tol * max(1.0, np.abs(lin0.C[rows]).max()):
-            names = [nm for nm, idx in lqg.sensor_index.items() if np.isin(idx, rows[dC > tol]).any()]
-            raise ValueError(f"sensors {names} are nonlinear along the path (step {t}); along_path needs "
-                             "sensed quantities linear in the state (e.g. joint angles, velocities, forces)")
-        At = lqg.A.copy()
-        At[P, P] = lin.A
-        if lqg.muscle is not None:
-            At[P, b["muscle"]] = lin.B
-        At[P, c] = (dx + lin.c - lin.A @ dx - lin.B @ du)[:, None]
-        A[t] = At
+    # the checks and the assembly for all steps at once (stacks over t)
+    T = N - 1
+    LA, LB = np.stack([lin.A for lin in lins[:T]]), np.stack([lin.B for lin in lins[:T]])
+    dB = np.abs(LB - B_plant)
+    bad = (dB > tol * max(1.0, np.abs(B_plant).max()) + 1e-5 * np.abs(B_plant)).any(axis=(1, 2))
+    if bad.any():  # np.allclose's rule, atol as above, rtol 1e-5
+        t = int(np.argmax(bad))
+        raise ValueError(f"the plant's B changes along the path (step {t}: max change "
+                         f"{dB[t].max():.3g}); along_path handles a time-varying A only")
+    dC = np.abs(np.stack([lin.C[rows] for lin in lins[:T]]) - lin0.C[rows]).max(axis=2)
+    if lqg.muscle is not None:  # the sensed part that depends on ctrl (the muscle state)
+        dC = np.maximum(dC, np.abs(np.stack([lin.D[rows] for lin in lins[:T]]) - lin0.D[rows]).max(axis=2))
+    over = dC.max(axis=1) > tol * max(1.0, np.abs(lin0.C[rows]).max())
+    if over.any():
+        t = int(np.argmax(over))
+        names = [nm for nm, idx in lqg.sensor_index.items() if np.isin(idx, rows[dC[t] > tol]).any()]
+        raise ValueError(f"sensors {names} are nonlinear along the path (step {t}); along_path needs "
+                         "sensed quantities linear in the state (e.g. joint angles, velocities, forces)")
+    A = np.repeat(lqg.A[None], T, axis=0)
+    A[:, P, P] = LA
+    if lqg.muscle is not None:
+        A[:, P, b["muscle"]] = LB
+    for t, lin in enumerate(lins[:T]):
+        dx, du = x_path[t, P], _command(lqg, x_path[t], u_path, t)
+        A[t, P, c] = (dx + lin.c - lin.A @ dx - lin.B @ du)[:, None]
     return dataclasses.replace(lqg, A=A)
 
 
@@ -386,11 +390,17 @@ def linearize_along(lqg: LQGModel, model: mujoco.MjModel, x_path, u_path=None) -
     ``lqg.lin``); the command as in :func:`along_path`. One list for :func:`along_path` and
     :func:`quantity_along_path` of the same path, so that each state is linearized once."""
     lin0, b = lqg.lin, lqg.blocks
-    out = []
-    for t, x in enumerate(np.asarray(x_path, float)):
-        state = (lin0.qpos0 + x[b["qpos"]], lin0.qvel0 + x[b["qvel"]], lin0.act0 + x[b["act"]])
-        out.append(linearize(model, state, lin0.ctrl0 + _command(lqg, x, u_path, t)))
-    return out
+    x_path = np.asarray(x_path, float)
+    if x_path.ndim != 2 or x_path.shape[1] != lqg.n or not np.isfinite(x_path).all():
+        raise ValueError(f"x_path must be finite with shape (N, n) = (N, {lqg.n}); got {x_path.shape}")
+    if (model.nq, model.nv, model.na, model.nu) != (lin0.qpos0.size, lin0.qvel0.size, lin0.act0.size, lin0.ctrl0.size):
+        raise ValueError("model is not the model lqg was assembled from (its sizes differ)")
+    check_linearizable(model)
+    ctrl = np.stack([lin0.ctrl0 + _command(lqg, x, u_path, t) for t, x in enumerate(x_path)])
+    if not np.isfinite(ctrl).all():
+        raise ValueError("u_path must be finite (the commands along the path)")
+    return linearize_states(model, scratch_data(model), lin0.qpos0 + x_path[:, b["qpos"]],
+                            lin0.qvel0 + x_path[:, b["qvel"]], lin0.act0 + x_path[:, b["act"]], ctrl)
 
 
 def quantity_along_path(lqg: LQGModel, model: mujoco.MjModel, x_path, name, components=None, *,

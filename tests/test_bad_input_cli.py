@@ -102,7 +102,7 @@ def test_registry_load_turns_a_type_error_into_a_clear_message(monkeypatch):
 @pytest.mark.parametrize("factory, kwargs, message", [
     (reaching.point_mass_reach, dict(delay_steps=1.5), "delay_steps must be an integer >= 0 (time steps); got 1.5"),
     (reaching.point_mass_reach, dict(delay_steps=True), "delay_steps must be an integer >= 0"),
-    (reaching.point_mass_reach, dict(effort=0), "effort must be a finite number > 0; got 0"),
+    (reaching.point_mass_reach, dict(effort=0), "effort must be a finite number > 0 (N⁻² per s); got 0"),
     (reaching.point_mass_reach, dict(sensor_scale=float("nan")), "sensor_scale must be a finite number >= 0"),
     (reaching.arm_reach, dict(hold=0.001), "hold must be at least one time step of the model (dt = 0.01 s)"),
     (reaching.arm_reach, dict(model_noise=-1), "model_noise must be a finite number >= 0"),

@@ -148,11 +148,13 @@ def test_pole_holds_its_posture_under_gravity():
     assert drift < 0.01
 
 
-def arm_hold():
+def arm_hold(forces=False, motor_noise=0.0):
     m = models.load("two_link_arm")
     lin = linearize(m, "start")
-    sm = SensorModel(("q_shoulder", "q_elbow", "dq_shoulder", "dq_elbow"), [0.002, 0.002, 0.02, 0.02], delay_steps=2)
-    lqg = assemble(m, lin, sm, motor_noise=MotorNoise(0.0))
+    names, sd = ("q_shoulder", "q_elbow", "dq_shoulder", "dq_elbow"), [0.002, 0.002, 0.02, 0.02]
+    if forces:
+        names, sd = names + ("force_shoulder", "force_elbow"), sd + [0.2, 0.2]
+    lqg = assemble(m, lin, SensorModel(names, sd, delay_steps=2), motor_noise=MotorNoise(motor_noise))
     N = 40
     E = np.vstack([lqg.error("q_shoulder", lin.qpos0[0]), lqg.error("q_elbow", lin.qpos0[1]),
                    0.2 * lqg.quantity("dq_shoulder"), 0.2 * lqg.quantity("dq_elbow")])
@@ -328,3 +330,66 @@ def test_unknown_names_and_unsupported_models_say_what_exists():
         linearize(delayed)
     with pytest.raises(ValueError, match="within reach"):
         site_ik(m, "hand", [0.0, 2.0], lin.qpos0)
+
+
+def _arrays_equal(a, b):
+    xa, xb = a.arrays(), b.arrays()
+    assert set(xa) == set(xb)
+    return [k for k in xa if not np.array_equal(xa[k], xb[k])]
+
+
+def test_readings_taken_from_the_step_equal_a_forward_pass_after_it(monkeypatch):
+    """Regression for the stepping routes (``closed_loop.stepping``): reading the sensors of x[t]
+    from step t itself (``mjSTAGE_NONE``; ``mjSTAGE_VEL`` with perturbations) gives the numbers of
+    ``mj_forward`` after every step (``mjSTAGE_ACC``), bit for bit, on fresh and persistent batches."""
+    import mujoco.batch
+    from mjofc.tasks.sim import closed_loop
+    from mjofc.tasks.sim.runtime import Sensorimotor
+
+    acc = mujoco.mjtStage.mjSTAGE_ACC
+    m, lqg, pol = intercept_on_mujoco(N=20)  # 4-step delay, actuator-force sensors, motor noise
+    arm_m, arm_lqg, arm_pol = arm_hold(forces=True, motor_noise=0.2)
+    fields = (VelocityField(body="forearm", site="hand", matrix=curl_field(13.0)),
+              ConstantForce(body="forearm", site="hand", vector=(2.0, 0.0, 0.0), window=(0.05, 0.15)))
+    for (mm, ll, pp, pert), route in (((m, lqg, pol, ()), mujoco.mjtStage.mjSTAGE_NONE),
+                                      ((arm_m, arm_lqg, arm_pol, ()), mujoco.mjtStage.mjSTAGE_NONE),
+                                      ((arm_m, arm_lqg, arm_pol, fields), mujoco.mjtStage.mjSTAGE_VEL)):
+        assert closed_loop.stepping(ll, mm, Sensorimotor(ll, mm, 1, perturbations=pert)) == route
+        runs = [run_closed_loop(ll, mm, pp, 7, np.random.default_rng(3), perturbations=pert),
+                run_closed_loop(ll, mm, pp, 7, np.random.default_rng(3), perturbations=pert,
+                                batch=mujoco.batch.Batch(mm, 7, persistent=True))]
+        with monkeypatch.context() as mp:
+            mp.setattr(closed_loop, "stepping", lambda *args: acc)
+            ref = run_closed_loop(ll, mm, pp, 7, np.random.default_rng(3), perturbations=pert)
+        for res in runs:
+            assert _arrays_equal(res, ref) == [], route
+        if pert:
+            assert np.abs(ref.perturbation["hand"]).max() > 1.0  # the field and the pulse acted
+
+
+def test_a_reading_without_delay_or_one_that_depends_on_the_controls_takes_a_forward_pass():
+    """The readings of x[t] come from step t only where y[t] does not use them (a delay or a
+    filter) and they are functions of the state (actuator forces from ``act``, not ``ctrl``)."""
+    from mjofc.tasks.sim.closed_loop import _state_only, stepping
+    from mjofc.tasks.sim.runtime import Sensorimotor
+
+    m = models.load("two_link_arm")
+    lin = linearize(m, "start")
+    for delay, route in ((0, mujoco.mjtStage.mjSTAGE_ACC), (1, mujoco.mjtStage.mjSTAGE_NONE)):
+        lqg = assemble(m, lin, SensorModel(("q_shoulder", "force_elbow"), [0.01, 0.1], delay_steps=delay))
+        assert stepping(lqg, m, Sensorimotor(lqg, m, 1)) == route
+    filtered = assemble(m, lin, SensorModel(("q_shoulder",), [0.01], filter_taus=(0.05,)))
+    assert stepping(filtered, m, Sensorimotor(filtered, m, 1)) == mujoco.mjtStage.mjSTAGE_NONE
+
+    def plant(actuator, sensor):
+        return mujoco.MjModel.from_xml_string(f"""<mujoco><worldbody><body><joint name="j" type="slide"/>
+            <geom size="0.1" mass="1"/><site name="s"/></body></worldbody>
+            <actuator>{actuator}</actuator><sensor>{sensor}</sensor></mujoco>""")
+    force = '<actuatorfrc actuator="a"/>'
+    assert _state_only(plant('<general name="a" joint="j" dyntype="filterexact" dynprm="0.04"/>', force), np.arange(1))
+    assert not _state_only(plant('<motor name="a" joint="j"/>', force), np.arange(1))  # force = gain·ctrl
+    assert not _state_only(plant('<general name="a" joint="j" dyntype="filterexact" dynprm="0.04" actearly="true"/>',
+                                 force), np.arange(1))
+    accel = plant('<general name="a" joint="j" dyntype="filterexact" dynprm="0.04"/>',
+                  '<jointpos joint="j"/><accelerometer site="s"/>')
+    assert _state_only(accel, np.arange(1)) and not _state_only(accel, np.arange(4))  # only the rows read count

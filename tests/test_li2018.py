@@ -178,21 +178,36 @@ def test_standard_errors_of_a_mean_and_of_an_sd():
     assert rep.z_score((1.0, 0.3), (0.0, 0.4)) == pytest.approx(2.0)
 
 
+def _noisy_trials(v, scale, rng, n=300):
+    """``n`` trials of the velocity ``v`` plus smooth noise (random 1–3 Hz sinusoids of s.d.
+    ``scale``), with their exact accelerations: (trials, T) each."""
+    t = np.arange(v.size) * 1e-3
+    f = rng.uniform(1, 3, (n, 3, 1))
+    ph = rng.uniform(0, 2 * np.pi, (n, 3, 1))
+    amp = scale * rng.standard_normal((n, 3, 1))
+    w = 2 * np.pi * f
+    return (v + (amp * np.sin(w * t + ph)).sum(1),
+            np.gradient(v, 1e-3) + (amp * w * np.cos(w * t + ph)).sum(1))
+
+
 def test_velocity_features_see_a_second_peak_and_a_plateau_not_the_noise():
-    """Peaks and plateaus of the trial mean count above 3 s.e.; a plateau (a shoulder while the
-    hand decelerates) is seen in a single-peaked profile."""
+    """Peaks and plateaus of the trial mean count above 3 s.e.: a plateau (a shoulder while the
+    hand decelerates) is seen in a single-peaked profile, and neither feature is counted where
+    the trials' noise could make it."""
     t = np.arange(0, 1.0, 1e-3)
     rng = np.random.default_rng(0)
     smooth = sm.pulse_sum(t, [[0.0, 0.6, 0.5]])
-    second = sm.pulse_sum(t, [[0.0, 0.5, 0.4], [0.35, 0.4, 0.15]])
-    plateau = sm.pulse_sum(t, [[0.0, 0.5, 0.4], [0.2, 0.5, 0.12]])
+    second = sm.pulse_sum(t, [[0.0, 0.5, 0.4], [0.35, 0.4, 0.15]])     # second peak: prominence 0.13 m/s
+    plateau = sm.pulse_sum(t, [[0.0, 0.5, 0.4], [0.2, 0.5, 0.12]])     # shoulder: 1.4 m/s² of 8 decel
     for v, peaks, shoulders in ((smooth, 1, 0), (second, 2, 0), (plateau, 1, 1)):
-        a = np.gradient(v, 1e-3)
-        trials_v = v + 0.02 * rng.standard_normal((300, t.size)).cumsum(1) * np.sqrt(1e-3)
-        trials_a = a + 0.05 * rng.standard_normal((300, t.size))
-        f = rep.velocity_features(trials_v, trials_a)
+        f = rep.velocity_features(*_noisy_trials(v, 0.01, rng))
         assert (len(f["peaks"]), len(f["shoulders"])) == (peaks, shoulders)
         assert rep.single_smooth_peak(f) == (peaks == 1 and shoulders == 0)
+    # noise whose trial mean has an s.e. above a third of the feature: not counted
+    for v in (second, plateau):
+        f = rep.velocity_features(*_noisy_trials(v, 2.0, rng))
+        assert (len(f["peaks"]), len(f["shoulders"])) == (1, 0), f
+        assert 3 * f["velocity_se"] > 0.13 or 3 * f["acceleration_se"] > 1.4
 
 
 # --- reproductions ------------------------------------------------------------------------------

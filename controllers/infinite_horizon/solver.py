@@ -265,10 +265,9 @@ def solve_infinite_horizon(A, B, Q, R, U, *, C, D, Z=None, tau=None, F=None, Y=N
 
     Converged when the decrease of J that the stationarity update predicts at the current gains
     is below gain_tol² · J and the step that led to them lowered J by less than tol · J (module
-    docstring); no
-    other rule counts as converged, and no step that raises J is taken. An iteration in which
-    nothing lowers J any more, after a last step below tol, returns its gains with a
-    RuntimeWarning and ``policy.residual`` > gain_tol. With Q = U = 0 on a plant that is
+    docstring); no other rule counts as converged, and no step that raises J is taken. An
+    iteration in which nothing lowers J any more, after a last step below tol, returns its gains
+    with a RuntimeWarning and ``policy.residual`` > gain_tol. With Q = U = 0 on a plant that is
     mean-square stable without control, the optimum is u = 0 (L = 0, J = 0) and K does not enter
     the cost: both are returned as 0 with every direction in ``L_free`` and ``K_free``.
     Directions in which the gains are not determined are reported in ``policy.L_free`` and
@@ -278,9 +277,9 @@ def solve_infinite_horizon(A, B, Q, R, U, *, C, D, Z=None, tau=None, F=None, Y=N
     stable, ``ValueError`` for bad shapes, for a system whose Riccati start does not exist
     (naming the mode that is not stabilizable or not detectable, or the weights' range), when
     the iteration fails with a delay τ_s long enough to be the likely reason (naming it), and
-    for max_iter < 1 or tol, gain_tol not > 0, ``TypeError``
-    for arguments of the wrong kind, ``RuntimeError`` when ``max_iter`` is reached or no step
-    lowers the cost while the gains are not converged.
+    for max_iter < 1 or tol, gain_tol not > 0; ``TypeError`` for arguments of the wrong kind;
+    ``RuntimeError`` when ``max_iter`` is reached, or when no step lowers the cost while the last
+    step still lowered it by tol or more.
     """
     max_iter = positive_int("max_iter", max_iter)
     tol = positive_float("tol", tol, "the relative cost change that counts as converged")

@@ -69,26 +69,40 @@ def _jumps(jump, block="target"):
 
 # --- the tasks -------------------------------------------------------------------------------
 @SUITE.add("reach", "todorov2002")
-def point_mass_reach(target=(0.0, 0.2), duration=0.5, motor_noise=0.4, sensor_noise=0.4, field="curl",
-                     field_gain=0.0, gate=None, seed=None):
-    """2-D point mass reaching a target (T&J 2002 parameters)."""
+def point_mass_reach(target=(0.0, 0.2), duration=0.5, motor_noise=0.04, sensor_noise=0.4, field="curl",
+                     field_gain=0.0, gate=None, timestep=None, seed=None):
+    """2-D point mass reaching a target (T&J 2002 parameters).
+
+    Units:
+    motor_noise: √s, density of the signal-dependent motor noise (0.04 = 40 % per 10-ms step)
+    sensor_noise: σs, multiple of T&J's sensor s.d. [1 cm, 10 cm/s, 1 N] per 10-ms reading
+    duration, timestep: s (timestep None: the plant's 10 ms; noise and costs are per second)
+    """
     from ..experiments import reaching
 
     real_number("sensor_noise", sensor_noise, minimum=0)
     perturbations, gates = _field("mass", "hand", field, field_gain), _gates(gate)
-    reach = reaching.point_mass_reach(target, duration, motor_noise=motor_noise, sensor_scale=sensor_noise)
+    reach = reaching.point_mass_reach(target, duration, motor_noise=motor_noise, sensor_scale=sensor_noise,
+                                      timestep=timestep)
     return _environment(reach, perturbations=perturbations, gates=gates, seed=seed)
 
 
 @SUITE.add("reach", "li2018")
-def target_jump_reach(target=(0.0, 0.2), jump=(0.2, (0.05, 0.0)), duration=0.5, motor_noise=0.4,
-                      sensor_noise=0.4, gate=None, seed=None):
-    """2-D point mass whose target jumps ``jump = (time s, (dx, dy) m)`` during the reach."""
+def target_jump_reach(target=(0.0, 0.2), jump=(0.2, (0.05, 0.0)), duration=0.5, motor_noise=0.04,
+                      sensor_noise=0.4, gate=None, timestep=None, seed=None):
+    """2-D point mass whose target jumps ``jump = (time s, (dx, dy) m)`` during the reach.
+
+    Units:
+    motor_noise: √s, density of the signal-dependent motor noise (0.04 = 40 % per 10-ms step)
+    sensor_noise: σs, multiple of T&J's sensor s.d. [1 cm, 10 cm/s, 1 N] per 10-ms reading
+    duration, timestep: s (timestep None: the plant's 10 ms; noise and costs are per second)
+    """
     from ..experiments import reaching
 
     real_number("sensor_noise", sensor_noise, minimum=0)
     jumps, gates = _jumps(jump), _gates(gate)
-    reach = reaching.point_mass_reach(target, duration, motor_noise=motor_noise, sensor_scale=sensor_noise)
+    reach = reaching.point_mass_reach(target, duration, motor_noise=motor_noise, sensor_scale=sensor_noise,
+                                      timestep=timestep)
     return _environment(reach, jumps=jumps, gates=gates, seed=seed)
 
 
@@ -103,14 +117,20 @@ def single_joint_reach(target_angle=0.5, duration=0.6, motor_noise=0.2, jump=Non
 
 
 @SUITE.add("reach")
-def arm_reach(direction=(0.0, 1.0), distance=0.1, duration=0.6, motor_noise=0.2, field="curl", field_gain=0.0,
-              gate=None, relinearize=2, seed=None):
+def arm_reach(direction=(0.0, 1.0), distance=0.1, duration=0.6, motor_noise=0.02, field="curl", field_gain=0.0,
+              gate=None, relinearize=2, timestep=None, seed=None):
     """Two-link arm, 10-cm point-to-point reach; field='curl', 'left' or 'right' on the hand.
-    ``relinearize``: passes of linearization along the mean path (iterative LQG; 0: start posture)."""
+    ``relinearize``: passes of linearization along the mean path (iterative LQG; 0: start posture).
+
+    Units:
+    motor_noise: √s, density of the signal-dependent motor noise (0.02 = 20 % per 10-ms step)
+    distance: m; duration, timestep: s (timestep None: the plant's 10 ms; noise and costs are per second)
+    """
     from ..experiments import reaching
 
     perturbations, gates = _field("forearm", "hand", field, field_gain), _gates(gate)
-    reach = reaching.arm_reach(direction, distance, duration, motor_noise=motor_noise, relinearize=relinearize)
+    reach = reaching.arm_reach(direction, distance, duration, motor_noise=motor_noise, relinearize=relinearize,
+                               timestep=timestep)
     return _environment(reach, perturbations=perturbations, gates=gates, seed=seed)
 
 

@@ -7,12 +7,19 @@ target on MuJoCo (0.1 mm after relinearizing). "The hand ends on the target"
 is stated in joint coordinates, at the posture that puts the hand exactly on the target
 (:func:`mjofc.models.linearize.site_ik`): a first-order hand map p0 + J δq would miss a 10-cm
 target by about a centimetre. Defaults (chosen here, documented for the tests and benchmark):
-proprioception of joint angles, velocities and muscle torques with a 2-step extra delay
-(30 ms in all, at Δt = 10 ms), s.d. 0.5·[0.005 rad, 0.05 rad/s, 0.5 N·m]; MuJoCo's own 40-ms
-first-order muscle; 20 % signal-dependent motor noise per joint; position and velocity held for
-the last 100 ms; effort 1e-5 per (N·m)². The estimator is designed with a small process noise
-on the joint velocities (0.2 rad/s per step) that stands for unmodelled dynamics (the
-linearization, force fields), so it follows the senses rather than only its forward model.
+proprioception of joint angles, velocities and muscle torques with a sensory latency of 30 ms
+in all (the estimator's own step plus a hard delay), readings of s.d. [0.005 rad, 0.05 rad/s,
+0.5 N·m] at 10-ms intervals; MuJoCo's own 40-ms first-order muscle; signal-dependent motor
+noise of density 0.02 √s per joint (20 % of the command per 10-ms step); position and velocity
+held for the last 100 ms at 1e5 per s; effort 1e-3 (N·m)⁻² s⁻¹. The estimator is designed with
+a small process noise on the joint velocities (2 rad/s per √s, 0.2 rad/s per 10-ms step) that
+stands for unmodelled dynamics (the linearization, force fields), so it follows the senses
+rather than only its forward model.
+
+Units: every noise and weight is physical and converted at the plant's Δt by
+:mod:`mjofc.models.units`, so ``timestep`` changes the discretization, not the model; at the
+10-ms step (:data:`~mjofc.models.units.DT_REF`) every matrix is the per-step one of the values
+above. Delays are whole steps: a latency must be a multiple of Δt.
 """
 
 from __future__ import annotations
@@ -28,14 +35,15 @@ from ...controllers._checks import real_number
 from ...controllers.lqg import FiniteHorizonPolicy, mean_commands, solve_finite_horizon
 from ...models.linearize import linearize, site_ik
 from ...models.lqg_model import LQGModel, along_path, assemble
-from ...models import telescopic_pole
+from ...models import telescopic_pole, units
 from ...models.sensors import MotorNoise, MuscleStage, SensorModel
 
 __all__ = ["Reach", "arm_reach", "mean_commands", "lateral_direction", "point_mass_reach", "single_joint_reach",
            "pole_targets"]
 
+PM_EFFORT = 1e-2 / 51  # N⁻² s⁻¹: T&J's R = r/N (r = 1e-4, N = 51 steps of 10 ms) as a rate, 1e-4/51 per 10-ms step
 SENSORS = ("q_shoulder", "q_elbow", "dq_shoulder", "dq_elbow", "force_shoulder", "force_elbow")
-SENSOR_SD = 0.5 * np.array([0.01, 0.01, 0.1, 0.1, 1.0, 1.0])
+SENSOR_SD = 0.5 * np.array([0.01, 0.01, 0.1, 0.1, 1.0, 1.0])  # per reading at units.DT_REF (10 ms)
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,10 +87,21 @@ def _n_points(duration: float, dt: float) -> int:
 
 def _hold_steps(hold: float, dt: float) -> int:
     """The last ``hold`` s in time steps, at least one (a shorter hold would weight every step)."""
-    k = int(round(hold / dt))
+    return units.hold_steps(hold, dt)
+
+
+def _delay_steps(latency: float, dt: float, delay_steps) -> int:
+    """The hard delay (steps) of a sensor whose total latency is ``latency`` s: the predictor-form
+    estimator uses a reading one step after it arrives, so the hard delay is latency/Δt − 1.
+    ``delay_steps`` (an integer) overrides ``latency``."""
+    if delay_steps is not None:
+        return _steps("delay_steps", delay_steps)
+    real_number("delay", latency, positive=True, unit="s")
+    k = units.delay_steps(latency, dt)
     if k < 1:
-        raise ValueError(f"hold must be at least one time step of the model (dt = {dt:g} s); got {hold!r}")
-    return k
+        raise ValueError(f"delay (the total sensory latency) must be at least one time step of the "
+                         f"model (dt = {dt:g} s); got {latency!r} s")
+    return k - 1
 
 
 def _xy0(p) -> np.ndarray:
@@ -100,10 +119,21 @@ def lateral_direction(model: mujoco.MjModel, keyframe: str = "start") -> np.ndar
 
 
 def arm_reach(direction=(0.0, 1.0), distance: float = 0.10, duration: float = 0.6, *,
-              delay_steps: int = 2, second_order_muscle: bool = False, motor_noise: float = 0.2,
-              hold: float = 0.1, position_weight: float = 1e3, velocity_weight: float = 0.2,
-              effort: float = 1e-5, model_noise: float = 0.2, relinearize: int = 2) -> Reach:
+              delay: float = 0.03, delay_steps: int | None = None, second_order_muscle: bool = False,
+              motor_noise: float = 0.02, sensor_scale: float = 1.0, hold: float = 0.1,
+              position_weight: float = 1e5, velocity_weight: float = 0.2, effort: float = 1e-3,
+              model_noise: float = 2.0, relinearize: int = 2, timestep: float | None = None) -> Reach:
     """Build and solve a reach of ``distance`` m along ``direction`` in ``duration`` s.
+
+    Units (each converted at the plant's Δt by :mod:`mjofc.models.units`): ``delay`` s, the total
+    sensory latency (hard delay latency/Δt − 1 steps; ``delay_steps`` sets the hard delay in steps
+    instead); ``motor_noise`` √s, the density of the signal-dependent motor noise (s.d. per step
+    motor_noise/√Δt, as a fraction of the command); ``sensor_scale``, a multiple of the readings'
+    s.d. :data:`SENSOR_SD` at 10-ms intervals (per reading at Δt: ×√(10 ms/Δt)); ``hold`` s;
+    ``position_weight`` s⁻¹, the weight per second of the squared joint-angle error (and of the
+    velocities times ``velocity_weight`` s) over the hold; ``effort`` (N·m)⁻² s⁻¹ on ∫|u|² dt;
+    ``model_noise`` rad/s per √s, the design process noise on the joint velocities (s.d.
+    model_noise·√Δt per step); ``timestep`` s, the plant's step (None: the MJCF's 10 ms).
 
     ``relinearize``: passes of iterative LQG (:func:`~mjofc.models.lqg_model.along_path`): the
     arm is re-linearized along the policy's noise-free mean path and the time-varying model
@@ -114,66 +144,85 @@ def arm_reach(direction=(0.0, 1.0), distance: float = 0.10, duration: float = 0.
         raise ValueError(f"direction must be a non-zero (x, y) vector; got {direction!r}")
     real_number("distance", distance, minimum=0, unit="m")
     real_number("duration", duration, positive=True, unit="s")
-    _steps("delay_steps", delay_steps)
-    real_number("motor_noise", motor_noise, minimum=0, unit="a fraction of the command")
+    real_number("motor_noise", motor_noise, minimum=0, unit="√s, a fraction of the command")
+    real_number("sensor_scale", sensor_scale, minimum=0, unit="a multiple of the sensor s.d.")
     real_number("hold", hold, positive=True, unit="s")
-    real_number("position_weight", position_weight, minimum=0)
-    real_number("velocity_weight", velocity_weight, minimum=0)
-    real_number("effort", effort, positive=True)
-    real_number("model_noise", model_noise, minimum=0, unit="rad/s per step")
+    real_number("position_weight", position_weight, minimum=0, unit="per s")
+    real_number("velocity_weight", velocity_weight, minimum=0, unit="s")
+    real_number("effort", effort, positive=True, unit="(N·m)⁻² per s")
+    real_number("model_noise", model_noise, minimum=0, unit="rad/s per √s")
     _steps("relinearize", relinearize, "passes of linearization along the mean path")
-    model = models.load("two_link_arm")
+    model = models.load("two_link_arm") if timestep is None else models.load("two_link_arm", timestep=timestep)
     lin = linearize(model, "start")
-    N, hold_steps = _n_points(duration, lin.dt), _hold_steps(hold, lin.dt)
+    dt = lin.dt
+    N, hold_steps = _n_points(duration, dt), _hold_steps(hold, dt)
+    d_steps = _delay_steps(delay, dt, delay_steps)
     d = d / np.linalg.norm(d)
     start = lin.s0[models.sensor_slice(model, "hand_pos")][:2]
     target = start + distance * d
     q_target = site_ik(model, "hand", target, lin.qpos0)
-    sensors = SensorModel(SENSORS, SENSOR_SD, delay_steps=delay_steps, name="proprio")
+    sensors = SensorModel(SENSORS, units.reading_sd(sensor_scale, dt) * SENSOR_SD, delay_steps=d_steps,
+                          name="proprio")
     lqg = assemble(model, lin, sensors, muscle=MuscleStage(0.04) if second_order_muscle else None,
-                   motor_noise=MotorNoise(motor_noise))
+                   motor_noise=MotorNoise(units.sd_per_step(motor_noise, dt)))
     E = np.vstack([lqg.error("q_shoulder", q_target[0]), lqg.error("q_elbow", q_target[1]),
                    velocity_weight * lqg.quantity("dq_shoulder"), velocity_weight * lqg.quantity("dq_elbow")])
     Q = np.zeros((N, lqg.n, lqg.n))
-    Q[-hold_steps:] = position_weight * E.T @ E
+    Q[-hold_steps:] = units.weight_per_step(position_weight, dt) * E.T @ E
     W = np.zeros((lqg.n, lqg.n))
-    W[lqg.blocks["qvel"], lqg.blocks["qvel"]] = model_noise ** 2 * np.eye(2)
-    policy = _solve(lqg, Q, effort * np.eye(2), process_cov=W)
+    W[lqg.blocks["qvel"], lqg.blocks["qvel"]] = units.increment_sd(model_noise, dt) ** 2 * np.eye(2)
+    R = units.weight_per_step(effort, dt) * np.eye(2)
+    policy = _solve(lqg, Q, R, process_cov=W)
     for _ in range(relinearize):
         lqg = along_path(lqg, model, policy.x_mean, mean_commands(policy))
-        policy = _solve(lqg, Q, effort * np.eye(2), process_cov=W)
+        policy = _solve(lqg, Q, R, process_cov=W)
     return Reach(model, lqg, policy, start, target, q_target, _xy0(target))
 
 
 
 def point_mass_reach(target=(0.0, 0.2), duration: float = 0.5, *, damping: float = 0.0,
-                     delay_steps: int = 4, motor_noise: float = 0.4, sensor_scale: float = 0.4,
-                     hold: float = 0.05, effort: float = 1e-4) -> Reach:
-    """A 2-D point mass (T&J 2002 Suppl. §2 scales: sensors σs·[1 cm, 10 cm/s, 1 N], 4-step
-    delay, 40-ms MuJoCo muscle plus one extra 40-ms stage) reaching a target held in a target
-    block ``"target"`` (2 states), so that :class:`~mjofc.tasks.sim.closed_loop.TargetJump` can move it.
+                     delay: float = 0.05, delay_steps: int | None = None, motor_noise: float = 0.04,
+                     sensor_scale: float = 0.4, hold: float = 0.05, hold_weight: float = 100.0,
+                     effort: float = PM_EFFORT, timestep: float | None = None) -> Reach:
+    """A 2-D point mass (T&J 2002 Suppl. §2 scales: sensors σs·[1 cm, 10 cm/s, 1 N] per 10-ms
+    reading, 4-step hard delay at 10 ms, 40-ms MuJoCo muscle plus one extra 40-ms stage) reaching
+    a target held in a target block ``"target"`` (2 states), so that
+    :class:`~mjofc.tasks.sim.closed_loop.TargetJump` can move it.
+
+    Units (each converted at the plant's Δt by :mod:`mjofc.models.units`): ``delay`` s, the total
+    sensory latency (hard delay latency/Δt − 1 steps; ``delay_steps`` sets the hard delay in steps
+    instead); ``motor_noise`` √s, the density of the signal-dependent motor noise (s.d. per step
+    motor_noise/√Δt: 0.04 √s is T&J's σu = 0.4 per 10-ms step); ``sensor_scale`` σs, a multiple of
+    the readings' s.d. at 10-ms intervals (per reading at Δt: ×√(10 ms/Δt)); ``hold`` s;
+    ``hold_weight`` s⁻¹, the weight per second of the squared position error (m⁻²; the velocity
+    ×0.1 s, the forces ×0.01 N⁻¹·m) over the hold; ``effort`` N⁻² s⁻¹ on ∫|u|² dt (the default
+    :data:`PM_EFFORT` is T&J's R = r/N with r = 1e-4 over the N = 51 steps of a 0.5-s reach at
+    10 ms, as a rate); ``timestep`` s, the plant's step (None: the MJCF's 10 ms).
     """
     target = _vector("target", target, 2, "(x, y) in m")
     real_number("duration", duration, positive=True, unit="s")
     real_number("damping", damping, minimum=0)
-    _steps("delay_steps", delay_steps)
-    real_number("motor_noise", motor_noise, minimum=0, unit="a fraction of the command")
+    real_number("motor_noise", motor_noise, minimum=0, unit="√s, a fraction of the command")
     real_number("sensor_scale", sensor_scale, minimum=0, unit="a multiple of the sensor s.d.")
     real_number("hold", hold, minimum=0, unit="s")
-    real_number("effort", effort, positive=True)
-    model = models.load("point_mass_2d", damping=damping)
+    real_number("hold_weight", hold_weight, minimum=0, unit="per s")
+    real_number("effort", effort, positive=True, unit="N⁻² per s")
+    params = {"damping": damping} if timestep is None else {"damping": damping, "timestep": timestep}
+    model = models.load("point_mass_2d", **params)
     lin = linearize(model, None)
-    N = _n_points(duration, lin.dt)
+    dt = lin.dt
+    N = _n_points(duration, dt)
+    d_steps = _delay_steps(delay, dt, delay_steps)
     sensors = SensorModel(("q_x", "q_y", "dq_x", "dq_y", "force_x", "force_y"),
-                          sensor_scale * np.array([0.01, 0.01, 0.1, 0.1, 1.0, 1.0]),
-                          delay_steps=delay_steps, name="proprio")
-    lqg = assemble(model, lin, sensors, muscle=MuscleStage(0.04), motor_noise=MotorNoise(motor_noise),
-                   targets={"target": 2})
+                          units.reading_sd(sensor_scale, dt) * np.array([0.01, 0.01, 0.1, 0.1, 1.0, 1.0]),
+                          delay_steps=d_steps, name="proprio")
+    lqg = assemble(model, lin, sensors, muscle=MuscleStage(0.04),
+                   motor_noise=MotorNoise(units.sd_per_step(motor_noise, dt)), targets={"target": 2})
     E = np.vstack([lqg.error("hand_pos", "target", [0, 1]), 0.1 * lqg.quantity("hand_vel", [0, 1]),
                    0.01 * lqg.quantity("force_x"), 0.01 * lqg.quantity("force_y")])
     Q = np.zeros((N, lqg.n, lqg.n))
-    Q[-max(1, int(round(hold / lin.dt))):] = E.T @ E
-    prob = lqg.problem(Q, effort / N * np.eye(2), x1=lqg.initial_state(target=target))
+    Q[-max(1, int(round(hold / dt))):] = units.weight_per_step(hold_weight, dt) * E.T @ E
+    prob = lqg.problem(Q, units.weight_per_step(effort, dt) * np.eye(2), x1=lqg.initial_state(target=target))
     policy = solve_finite_horizon(prob.A, prob.B, prob.H, prob.Q, prob.R, prob.x1, prob.S1, C=prob.C,
                                   sensor_cov=prob.sensor_cov)
     start = lin.s0[models.sensor_slice(model, "hand_pos")][:2]

@@ -18,9 +18,11 @@ forces need the site's position and velocity before the step: then each step als
 position and velocity stages of the new state (``mjSTAGE_VEL``), and the acceleration-stage
 readings of x[t] come from the step. Otherwise (a modality without delay, or a sensor that depends
 on the controls) each step ends with ``mj_forward`` of the new state (``mjSTAGE_ACC``). The three
-give the same numbers, bit for bit. The batch keeps no ``MjData`` per trial (``persistent=False``):
-each simulation's state is copied into a per-thread ``MjData`` that stays in cache, which steps
-several times faster than one ``MjData`` per trial for a thousand trials.
+give the same numbers, bit for bit. For the first two the batch keeps no ``MjData`` per trial
+(``persistent=False``): each simulation's state is copied into a per-thread ``MjData`` that stays
+in cache, about twice as fast as one ``MjData`` per trial for a thousand two-link arms. After a
+forward pass of every new state a batch with one ``MjData`` per trial continues the next step from
+it instead of computing it again, which pays for smaller batches, so the third keeps them.
 
 Axis order of every result array: (trials, time, ...). ``x`` is the true state in the LQG
 model's coordinates (plant deviation, muscle, constant, sensor delay states), so results can be
@@ -194,15 +196,18 @@ def check_model_matches(lqg: LQGModel, model: mujoco.MjModel) -> None:
                        + "; simulate the model the LQG model was built from")
 
 
-def _bytes_needed(lqg: LQGModel, internal: LQGModel, model: mujoco.MjModel, T: int, N: int, batch: bool) -> float:
+def _bytes_needed(lqg: LQGModel, internal: LQGModel, model: mujoco.MjModel, T: int, N: int, batch: bool,
+                  persistent: bool = True) -> float:
     """Memory of a run: the (trials, time) records (plant state, commands, readings, x̂ u y, the
     delay states, and the true state x and its cost derived afterwards) and, unless a batch is
-    given, the batch's simulations (a state row and the bound outputs, sensors and body
-    positions, per simulation; its ``MjData`` are per thread, not per simulation)."""
+    given, the batch's simulations: with ``persistent``, one ``MjData`` each (about MuJoCo's
+    buffer, ``model.nbuffer``; the rest of its arena is touched only in part), else a state row
+    and the bound outputs (sensors, body positions) each, the ``MjData`` being per thread."""
     floats = (model.nq + model.nv + model.na + 2 * model.nu + model.nsensordata + internal.n + internal.m + internal.p
               + 4 * lqg.n + lqg.p + lqg.m)
-    per_sim = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION) + model.nsensordata + 3 * model.nbody
-    return 8.0 * T * N * floats + (8.0 * T * per_sim if batch else 0.0)
+    per_sim = float(model.nbuffer) if persistent else 8.0 * (
+        mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION) + model.nsensordata + 3 * model.nbody)
+    return 8.0 * T * N * floats + (T * per_sim if batch else 0.0)
 
 
 #: A run whose mean realized cost exceeds this multiple of the linear model's expected cost is
@@ -253,8 +258,8 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
     ``perturbations`` act through ``xfrc_applied``; ``gates`` switch modalities off in windows;
     ``jumps`` move target blocks (Li et al. 2018's target jumps).
     ``batch``: a ``mujoco.batch.Batch`` of ``model`` with ``n_trials`` simulations to reuse (it is
-    reset here), e.g. across the conditions of an experiment; by default a new one without
-    per-trial ``MjData`` (``persistent=False``, the faster here; both give the same numbers).
+    reset here), e.g. across the conditions of an experiment; by default a new one, persistent or
+    not as the module docstring says (either gives the same numbers).
     Raises :class:`SimulationDiverged` naming the trial and step when the state becomes
     non-finite (NaN or inf), ``ValueError`` when the policy, the LQG model and the MuJoCo model
     do not match (:func:`check_model_matches`), and
@@ -266,13 +271,15 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
         raise TypeError("rng must be a numpy.random.Generator")
     T = _count("n_trials", n_trials, 1)
     check_model_matches(lqg, model)
+    body = Sensorimotor(lqg, model, T, perturbations=perturbations, hand_sites=hand_sites)
+    stage = stepping(lqg, model, body)
     L = getattr(policy, "L", None)  # the steps, for the memory estimate before anything is allocated
     steps = n_steps if isinstance(n_steps, (int, np.integer)) else np.shape(L)[0] + 1 if np.ndim(L) == 3 else None
     if steps is not None and steps >= 2:
-        check_memory(_bytes_needed(lqg, internal, model, T, int(steps), batch is None),
+        check_memory(_bytes_needed(lqg, internal, model, T, int(steps), batch is None,
+                                   persistent=stage == mujoco.mjtStage.mjSTAGE_ACC),
                      f"{T} trials of {int(steps)} steps", "run fewer trials or shorter ones")
     est = Estimator(internal, policy, T)
-    body = Sensorimotor(lqg, model, T, perturbations=perturbations, hand_sites=hand_sites)
     if n_steps is None:
         if est.steps is None:
             raise ValueError("n_steps is required for a stationary policy")
@@ -291,7 +298,7 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
         mask = np.ones(T, bool) if jp.trials is None else np.asarray(jp.trials, bool)
         jump_plan.append((int(round(jp.time / dt)), jp.target, delta, mask))
     if batch is None:
-        batch = mujoco.batch.Batch(model, T, nthread=nthread, persistent=False)
+        batch = mujoco.batch.Batch(model, T, nthread=nthread, persistent=stage == mujoco.mjtStage.mjSTAGE_ACC)
     elif batch.nsim != T:
         raise ValueError(f"the batch has {batch.nsim} simulations; n_trials = {T}")
     arrays = PlantArrays(*(batch.bind(k) for k in ("qpos", "qvel", "act", "ctrl", "sensordata", "xfrc_applied")),
@@ -308,7 +315,6 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
     arrays.act[:] = lin.act0
     arrays.ctrl[:] = lin.ctrl0
     batch.forward()  # the readings of the first state
-    stage = stepping(lqg, model, body)
     lagged = stage != mujoco.mjtStage.mjSTAGE_ACC  # the readings of x[t] come with step t
     if stage == mujoco.mjtStage.mjSTAGE_VEL:  # after a step: position, velocity of x[t+1]; the rest of x[t]
         readings = np.empty_like(arrays.sdata)

@@ -24,9 +24,9 @@ def end_motion_mean(euclidean: bool = True) -> str:
     """The noise-free runs: the steep end weights of S8, and the spring the controller does not know."""
     f = np.sqrt(STIFFNESS / dm.MASS) / (2 * np.pi)
     spring = f", undamped ({f:.1f} Hz)" if euclidean else ""
-    return ("The late and final motion is the model's: the S8 weights rise only in the last ~150 ms (τcost = 51 ms), "
-            "so the field's deviation is corrected late;\nwhat still moves at 900 ms is the arm's spring k, which the "
-            f"controller's model lacks{spring}; without it the hands end at rest")
+    return ("The late and final motion is the model's: the S8 weights rise only in the last ~150 ms (τcost = 51 ms),\n"
+            "so the field's deviation is corrected late; what still moves at 900 ms is the arm's spring k, which\n"
+            f"the controller's model lacks{spring}; without it the hands end at rest")
 
 
 END_MOTION_TRIALS = ("Single trials still move at 900 ms, either hand, field or not: the model's behaviour. Its "
@@ -223,7 +223,7 @@ def figS1_mujoco_figure(ctx, exps, runs, metrics):
             if col == 0:
                 axes[r_, col].set_ylabel(label)
     fig.suptitle(f"Fig. S1 on the MuJoCo pair: lateral field on the left hand (b = {FIELD_GAIN:g} N·s/m), a lateral "
-                 f"spring k = {STIFFNESS:g} N/m toward its planned path;\nnoise-free runs; grey: no field; *: targets. "
+                 f"spring\nk = {STIFFNESS:g} N/m toward its planned path; noise-free runs; grey: no field; *: targets\n"
                  f"{end_motion_mean(euclidean=False)}", fontsize=10)
     ctx.save_figure(fig, "figS1_mujoco")
 
@@ -315,8 +315,8 @@ def figS3_figure(ctx, metrics):
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     plot_s3(axes, metrics)
-    fig.suptitle("Fig. S3: stiffer arm, more within-hand and less between-hand correction "
-                 f"(grey: the paper's fit, {STIFFNESS:g} N/m)")
+    fig.suptitle("Fig. S3: stiffer arm, more within-hand and less between-hand correction\n"
+                 f"(field b = {FIELD_GAIN:g} N·s/m on the left hand, noise-free; grey: the paper's fit, {STIFFNESS:g} N/m)")
     ctx.save_figure(fig, "figS3")
 
 
@@ -329,7 +329,8 @@ def figS3_mujoco_figure(ctx, metrics, euclidean):
     for col, (model, m) in enumerate((("Euclidean", euclidean), ("MuJoCo", metrics))):
         plot_s3(axes[:, col], m, title=model)
     fig.suptitle("Fig. S3, Euclidean model and MuJoCo pair: stiffer arm, more within-hand and less between-hand "
-                 f"correction\n(noise-free; grey: the paper's fit, {STIFFNESS:g} N/m)")
+                 f"correction\n(field b = {FIELD_GAIN:g} N·s/m on the left hand, noise-free; grey: the paper's fit, "
+                 f"{STIFFNESS:g} N/m)")
     ctx.save_figure(fig, "figS3_mujoco")
 
 

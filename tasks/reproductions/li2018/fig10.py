@@ -158,6 +158,7 @@ def pm_measures(cond: Condition, X: np.ndarray) -> dict:
             "speed_peaks": len(shape["peaks"]),
             "speed_shoulders": len(shape["shoulders"]),
             "speed_features": shape["features"],
+            "shoulder_steps": shape["shoulders"],
             "peak_speed_time_s": float(np.argmax(speed) * DT),
             # total variation of the speed beyond that of one rise and one fall, over twice the
             # peak: 0 for a unimodal profile, > 0 for every extra dip and rise (blind to shoulders)
@@ -241,7 +242,9 @@ def fig10(ctx):
     # plot
     paths = [(pm_absolute(c, r["mean"]), pm_absolute(c, X)) for c, r, X in zip(conds, res, expected)]
     plot_fig10(ctx, conds, res, expected, ex, paths, jump_times=PM_JUMP_TIMES, distance=PM_DISTANCE,
-               jump=PM_JUMP, window=PM_WINDOW)
+               jump=PM_JUMP, window=PM_WINDOW,
+               sensitivity=("sensitivity run: Q position × 10⁴ (not the paper's model), expected speed; "
+                            "o = shoulder", s_expected, s_ex))
 
     # claims
     dur = metrics["duration_ms"]

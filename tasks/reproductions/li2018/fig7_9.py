@@ -11,8 +11,9 @@ Choices (the paper leaves them open):
 * "All velocity profiles we tried, including those from the no-jump condition, produced
   multiple submovements" is tested on all of them: every single-trial profile of every
   condition. It does not come out for every trial — a few smooth no-jump trials are fitted by
-  one minimum-jerk pulse at 99 % (default run: 2 of the 1,000 no-jump profiles, none of the
-  4,000 jump profiles), a bin of 0.2 % that Fig. 8's 1,000-trial histograms could not show —
+  one minimum-jerk pulse at 99 % (default run: 2 of the 1,000 no-jump profiles on the linear
+  plant, 1 on MuJoCo, none of the 4,000 jump profiles), a bin of 0.1–0.2 % that Fig. 8's
+  1,000-trial histograms could not show —
   so it is a departure; it is as recorded while the count of one-pulse profiles is consistent
   with the recorded rate (Poisson, at most the 99.9 % quantile at the run's number of profiles).
 
@@ -40,7 +41,7 @@ from .figures import plot_fig7, plot_fig8, plot_fig9
 VAF = 0.99                     # variance explained by the decomposition (§2.3)
 # the departure's record: one-pulse profiles among all profiles of the default run (1,000 trials
 # per condition, seed 0), per plant (module docstring)
-ONE_PULSE_RECORDED = {"linear": (2, 5000), "mujoco": (2, 5000)}
+ONE_PULSE_RECORDED = {"linear": (2, 5000), "mujoco": (1, 5000)}
 ONE_PULSE_QUANTILE = 0.999
 SPEED_GROUPS = (0.5, 0.6)      # s: fast < 0.5 ≤ medium ≤ 0.6 < slow (Fig. 9)
 FIT_CHUNK = 50                 # trials per decomposition job
@@ -151,7 +152,7 @@ def fig7_9(ctx):
                   where="§2.3, Figs 7–8",
                   reason=f"a few smooth no-jump profiles are fitted by one minimum-jerk pulse at 99 % (default run: "
                          f"{ONE_PULSE_RECORDED['linear'][0]} of 5,000 profiles on the linear plant, "
-                         f"{ONE_PULSE_RECORDED['mujoco'][0]} on MuJoCo), a 0.2-% bin that Fig. 8's 1,000-trial "
+                         f"{ONE_PULSE_RECORDED['mujoco'][0]} on MuJoCo, all no-jump), a bin of 0.1–0.2 % that Fig. 8's 1,000-trial "
                          "histograms could not show (module docstring)",
                   measured=ones, expected=(0, one_pulse_max)),
         fingerprint_claim([r["fingerprint"] for r in res]),

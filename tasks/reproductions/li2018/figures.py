@@ -202,13 +202,17 @@ def plot_fig9(ctx, counts, groups, top, speed_groups):
 
 
 # --- Fig. 10 ---------------------------------------------------------------------------------
-def plot_fig10(ctx, conds, res, expected, ex, paths, *, jump_times, distance, jump, window):
+def plot_fig10(ctx, conds, res, expected, ex, paths, *, jump_times, distance, jump, window, sensitivity=None):
     """Fig. 10: mean paths, mean speed and the corrective distance of the point mass.
     ``paths``: per condition, the hand positions (T, 2) of the Monte-Carlo mean and of the
     expected path; ``ex``: the expected path's measures; ``distance``, ``jump`` (m) and
-    ``window`` (s, of the Monte-Carlo averages) for the marks."""
+    ``window`` (s, of the Monte-Carlo averages) for the marks. ``sensitivity``: (label,
+    expected paths (T, ≥4) per jump time, their measures) of a sensitivity run, drawn in a
+    fourth panel with its shoulders marked."""
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 3, figsize=(16, 5.0), layout="constrained", gridspec_kw={"width_ratios": [1.2, 1, 1]})
+    ratios = [1.2, 1, 1] + ([1] if sensitivity else [])
+    fig, axes = plt.subplots(1, len(ratios), figsize=(16 + 5 * bool(sensitivity), 5.0), layout="constrained",
+                             gridspec_kw={"width_ratios": ratios})
     colors = dict(zip(jump_times, ("tab:red", "tab:green", "tab:blue")))
     win = res[0]["mean"].shape[0]
     t = np.arange(win) * DT
@@ -235,8 +239,18 @@ def plot_fig10(ctx, conds, res, expected, ex, paths, *, jump_times, distance, ju
     axes[1].set_title("(b) mean speed")
     axes[2].set_xlabel("time (s)"), axes[2].set_ylabel("corrective distance (cm)")
     axes[2].set_title("(c) along the jump axis, to the duration criterion")
-    for ax in axes[1:]:
+    for ax in axes[1:3]:
         ax.axvspan(0, window, color="0.92", zorder=0)   # where the Monte-Carlo averages run
+    if sensitivity:
+        label, s_paths, s_ex = sensitivity
+        for tj, X, m in zip(jump_times, s_paths, s_ex):
+            sp = np.hypot(X[:, 2], X[:, 3])
+            axes[3].plot(np.arange(sp.size) * DT, 1e2 * sp, "-", color=colors[tj],
+                         label=f"{int(round(1e3 * tj))} ms: {m['speed_features']} feature(s)")
+            for k in m["shoulder_steps"]:
+                axes[3].plot(k * DT, 1e2 * sp[k], "o", color=colors[tj], mfc="none")
+        axes[3].set_xlabel("time (s)"), axes[3].set_ylabel("mean speed (cm/s)")
+        axes[3].set_title(f"(d) {label}", fontsize=9)
     for ax in axes:
         ax.legend(fontsize=8)
     times = ", ".join(f"{int(round(1e3 * t))}" for t in jump_times)

@@ -1,0 +1,276 @@
+"""mjofc's closed loop against MotorNet 0.3.0's torque and muscle arms on the same reach.
+
+MotorNet lives in a virtual environment of its own, never a dependency of mjofc::
+
+    python3 -m venv /tmp/motornet-venv
+    /tmp/motornet-venv/bin/pip install torch==2.13.0   # this exact pin takes the CPU wheel; an
+                                                       # unpinned torch pulls a multi-GB CUDA build
+    /tmp/motornet-venv/bin/pip install motornet==0.3.0
+
+    python -m mjofc.scripts.bench_peers [--motornet-python PATH] [--trials 1000] [--steps 60] [--repeats 5]
+
+``--motornet-python`` (or the environment variable ``MJOFC_MOTORNET_PYTHON``; default
+``/tmp/motornet-venv/bin/python``) is that environment's interpreter: MotorNet's side runs in a
+subprocess of it (one torch thread, ``torch.set_num_threads(1)``, under ``torch.no_grad()``,
+float32), which times one run per request, so that the two sides' runs interleave; the ratios
+are of the medians.
+
+The reach, on both sides: ``--trials`` trials of ``--steps`` time points at dt = 10 ms from the
+posture shoulder 45°, elbow 90°; a 4-step sensory delay and sensor noise; signal-dependent motor
+noise (σ = 0.2 per control, u_i (1 + σ ε_i)); an estimator of mjofc's size (n = 33 states:
+x̂' = [x̂ u y] G[t], u = x̂ L[t], time-varying); every step's state, command, estimate and
+reading recorded; once with a 13 N·s/m curl field on the hand, once without.
+
+* mjofc: :func:`~mjofc.tasks.sim.closed_loop.run_closed_loop` of
+  :func:`~mjofc.tasks.experiments.reaching.arm_reach` (``delay_steps=4``,
+  ``second_order_muscle=True``) on MuJoCo's two-link arm, float64, its LQG policy and Kalman
+  estimator, the field through ``xfrc_applied``; a new batch each run, as a user's call makes.
+* MotorNet torque arm: ``motornet.skeleton.TwoDofArm`` (MotorNet's arm, the skeleton its
+  effectors drive) under joint torques through a 40-ms first-order filter, stepped by MotorNet's
+  own Euler step (``Skeleton.ode``, ``.integrate``, ``.joint2cartesian``: the calls of
+  ``Effector._euler``), joint damping 0.05 N·m·s/rad; senses joint angles, velocities and
+  torques (6, as mjofc's arm); the field as ``endpoint_load``.
+* MotorNet muscle arm: ``motornet.effector.RigidTendonArm26`` with
+  ``motornet.muscle.RigidTendonHillMuscle`` (six muscles), ``Effector.step(excitations,
+  endpoint_load=...)``; senses the joint state and the muscle lengths and velocities (16).
+* The same muscle arm inside ``motornet.environment.Environment``, MotorNet's own delays and
+  noise (``proprioception_delay``, ``vision_delay``, ``proprioception_noise``,
+  ``vision_noise``): its observation (16 values) is the estimator's y.
+
+MotorNet's estimator gains are seeded random matrices of the sizes above (contracting, so that
+nothing diverges): the timing is of the loop, not of a policy. Goals: mjofc / torque arm ≥ 1.0,
+mjofc / muscle arm ≥ 1.5. The load average is printed with the numbers: on a shared machine the
+absolute figures move with it, the ratios less.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from mjofc.tasks.experiments.reaching import arm_reach
+from mjofc.tasks.sim.closed_loop import run_closed_loop
+from mjofc.tasks.sim.perturbations import VelocityField, curl_field
+
+__all__ = ["main", "MOTORNET_SIDE"]
+
+DEFAULT_PYTHON = "/tmp/motornet-venv/bin/python"
+FIELD = 13.0  # N·s/m, curl
+ARMS = ("torque", "muscle", "environment")
+
+#: MotorNet's side, run by the MotorNet environment's python: argv[1] is the set-up (JSON); each
+#: request line on stdin names an arm and the field; it answers one JSON line per request.
+MOTORNET_SIDE = r'''
+import json, sys, time
+import numpy as np, torch, motornet as mn
+cfg = json.loads(sys.argv[1])
+torch.set_num_threads(1)
+B, N, dt, d, n, sigma = cfg["trials"], cfg["steps"], cfg["dt"], cfg["delay"], cfg["n"], cfg["sigma"]
+CURL = torch.tensor(cfg["curl"], dtype=torch.float32)
+gen = torch.Generator().manual_seed(cfg["seed"])
+Q0 = torch.tensor([[np.pi / 4, np.pi / 2, 0.0, 0.0]]).repeat(B, 1)
+
+
+def gains(m, p):  # contracting estimator and feedback gains, time-varying as mjofc's
+    Lt = 0.01 * torch.randn(N - 1, n, m, generator=gen)
+    G = torch.cat([0.5 * torch.eye(n).expand(N - 1, n, n) + 0.01 * torch.randn(N - 1, n, n, generator=gen),
+                   0.01 * torch.randn(N - 1, m + p, n, generator=gen)], dim=1).contiguous()
+    return Lt, G
+
+
+class TorqueArm:
+    m, p = 2, 6
+
+    def __init__(self):
+        eff = mn.effector.Effector(skeleton=mn.skeleton.TwoDofArm(), muscle=mn.muscle.ReluMuscle(), timestep=dt)
+        self.skel, self.a, self.b = eff.skeleton, 1.0 - float(np.exp(-dt / 0.04)), 0.05
+
+    def reset(self):
+        self.joint, self.act = Q0.clone(), torch.zeros(B, 2)
+        self.cart = self.skel.joint2cartesian(self.joint)
+
+    def sense(self):
+        return torch.cat([self.joint, self.act], dim=1)
+
+    def step(self, u, load):
+        self.act = self.act + self.a * (u - self.act)
+        acc = self.skel.ode(self.act - self.b * self.joint[:, 2:], self.joint, load)
+        self.joint = self.skel.integrate(dt, acc, self.joint)
+        self.cart = self.skel.joint2cartesian(self.joint)
+
+
+class MuscleArm:
+    m, p = 6, 16
+
+    def __init__(self):
+        self.eff = mn.effector.RigidTendonArm26(muscle=mn.muscle.RigidTendonHillMuscle(), timestep=dt, damping=0.05)
+
+    def reset(self):
+        self.eff.reset(options={"batch_size": B, "joint_state": Q0})
+
+    @property
+    def cart(self):
+        return self.eff.states["cartesian"]
+
+    def sense(self):
+        mus = self.eff.states["muscle"]
+        return torch.cat([self.eff.states["joint"], mus[:, 1], mus[:, 2]], dim=1)
+
+    def step(self, u, load):
+        self.eff.step(u, endpoint_load=load)
+
+
+def closed_loop(plant, Lt, G, field):
+    m, p = plant.m, plant.p
+    sd = 0.01 * torch.ones(p)
+    rec_s, rec_y = torch.empty(N, B, p), torch.empty(N - 1, B, p)
+    rec_u, rec_x = torch.empty(N - 1, B, m), torch.empty(N, B, n)
+    plant.reset()
+    xhat, zero = torch.zeros(B, n), torch.zeros(B, 2)
+    delay = [plant.sense()] * d  # the last d readings, oldest first
+    for t in range(N - 1):
+        s = plant.sense()
+        rec_s[t], rec_x[t] = s, xhat
+        delay.append(s)
+        y = delay.pop(0) + sd * torch.randn(B, p, generator=gen)
+        u = xhat @ Lt[t]
+        xhat = torch.cat([xhat, u, y], dim=1) @ G[t]
+        un = u * (1.0 + sigma * torch.randn(B, m, generator=gen))
+        plant.step(un, plant.cart[:, 2:] @ CURL.T if field else zero)
+        rec_u[t], rec_y[t] = un, y
+    rec_s[N - 1], rec_x[N - 1] = plant.sense(), xhat
+    return float(plant.cart[:, :2].mean())
+
+
+def environment_loop(env, Lt, G, field):
+    rec_y, rec_u, rec_x = torch.empty(N, B, 16), torch.empty(N - 1, B, 6), torch.empty(N, B, n)
+    y, _ = env.reset(seed=cfg["seed"], options={"batch_size": B, "joint_state": Q0})
+    xhat, zero = torch.zeros(B, n), torch.zeros(B, 2)
+    for t in range(N - 1):
+        rec_y[t], rec_x[t] = y, xhat
+        u = xhat @ Lt[t]
+        xhat = torch.cat([xhat, u, y], dim=1) @ G[t]
+        un = u * (1.0 + sigma * torch.randn(B, 6, generator=gen))
+        load = env.states["cartesian"][:, 2:] @ CURL.T if field else zero
+        y = env.step(un, endpoint_load=load)[0]
+        rec_u[t] = un
+    rec_y[N - 1], rec_x[N - 1] = y, xhat
+    return float(env.states["fingertip"].mean())
+
+
+with torch.no_grad():
+    torque, muscle = TorqueArm(), MuscleArm()
+    env = mn.environment.Environment(
+        effector=mn.effector.RigidTendonArm26(muscle=mn.muscle.RigidTendonHillMuscle(), timestep=dt, damping=0.05),
+        max_ep_duration=(N - 1) * dt, proprioception_delay=d * dt, vision_delay=d * dt,
+        proprioception_noise=0.01, vision_noise=0.01, differentiable=True)
+    runs = {"torque": (closed_loop, torque, gains(2, 6)), "muscle": (closed_loop, muscle, gains(6, 16)),
+            "environment": (environment_loop, env, gains(6, 16))}
+    print(json.dumps({"ready": True, "torch": torch.__version__, "motornet": getattr(mn, "__version__", "?"),
+                      "threads": torch.get_num_threads()}), flush=True)
+    for line in sys.stdin:
+        req = json.loads(line)
+        fn, plant, (Lt, G) = runs[req["arm"]]
+        t0 = time.perf_counter()
+        check = fn(plant, Lt, G, req["field"])
+        print(json.dumps({"seconds": time.perf_counter() - t0, "check": check}), flush=True)
+'''
+
+
+class MotorNet:
+    """MotorNet's side, a subprocess of ``python``: :meth:`run` times one run there."""
+
+    def __init__(self, python: str, cfg: dict):
+        if not os.path.exists(python):
+            raise SystemExit(f"no MotorNet environment at {python}: set it up as this script's docstring says, or "
+                             "give its interpreter with --motornet-python (or MJOFC_MOTORNET_PYTHON)")
+        self.proc = subprocess.Popen([python, "-c", MOTORNET_SIDE, json.dumps(cfg)], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, text=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
+        self.info = self._answer()
+
+    def _answer(self) -> dict:
+        line = self.proc.stdout.readline()
+        if not line:
+            raise SystemExit(f"MotorNet's side stopped (exit status {self.proc.wait()}); see its error above")
+        return json.loads(line)
+
+    def run(self, arm: str, field: bool) -> float:
+        self.proc.stdin.write(json.dumps({"arm": arm, "field": field}) + "\n")
+        self.proc.stdin.flush()
+        out = self._answer()
+        if not np.isfinite(out["check"]):
+            raise SystemExit(f"MotorNet's {arm} arm produced non-finite states")
+        return out["seconds"]
+
+    def close(self) -> None:
+        self.proc.stdin.close()
+        self.proc.wait()
+
+
+def _load() -> str:
+    return "load average %.2f %.2f %.2f" % os.getloadavg()
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(prog="python -m mjofc.scripts.bench_peers", description=__doc__.splitlines()[0])
+    ap.add_argument("--motornet-python", default=os.environ.get("MJOFC_MOTORNET_PYTHON", DEFAULT_PYTHON))
+    ap.add_argument("--trials", type=int, default=1000)
+    ap.add_argument("--steps", type=int, default=60)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--nthread", type=int, default=0, help="mjofc's batch threads (0: all CPUs, the default)")
+    args = ap.parse_args(argv)
+    T, N, dt, delay = args.trials, args.steps, 0.01, 4
+    reach = arm_reach(duration=(N - 1) * dt, delay_steps=delay, second_order_muscle=True)
+    field = (VelocityField(body="forearm", site="hand", matrix=curl_field(FIELD)),)
+    cfg = dict(trials=T, steps=N, dt=dt, delay=delay, n=reach.lqg.n, sigma=0.2, seed=0,
+               curl=curl_field(FIELD).tolist())
+    mn = MotorNet(args.motornet_python, cfg)
+    print(f"{_load()}; {os.cpu_count()} CPUs; MotorNet {mn.info['motornet']}, torch {mn.info['torch']} "
+          f"({mn.info['threads']} thread); mjofc batch nthread={args.nthread}")
+
+    def mjofc(perturbations):
+        def run():
+            t0 = time.perf_counter()
+            run_closed_loop(reach.lqg, reach.model, reach.policy, T, np.random.default_rng(0),
+                            perturbations=perturbations, nthread=args.nthread)
+            return time.perf_counter() - t0
+        return run
+
+    items = {}
+    for with_field in (True, False):
+        items[("mjofc", with_field)] = mjofc(field if with_field else ())
+        for arm in ARMS:
+            items[(arm, with_field)] = (lambda a, f: lambda: mn.run(a, f))(arm, with_field)
+    times = {k: [] for k in items}
+    try:
+        for run in items.values():
+            run()  # warm-up
+        for _ in range(args.repeats):
+            for k, run in items.items():
+                times[k].append(run())
+    finally:
+        mn.close()
+    rate = {k: T * (N - 1) / statistics.median(v) for k, v in times.items()}
+    names = {"mjofc": "mjofc closed loop (MuJoCo, LQG)", "torque": "MotorNet torque arm (TwoDofArm)",
+             "muscle": "MotorNet muscle arm (RigidTendonArm26)", "environment": "MotorNet muscle arm in its Environment"}
+    print(f"{T} trials x {N - 1} steps, dt {dt * 1e3:g} ms, {delay}-step delay; median of {args.repeats}, "
+          f"interleaved; trial-steps/s; {_load()}")
+    print(f"  {'':42s} {'curl field':>12s} {'no field':>12s}")
+    for key, name in names.items():
+        print(f"  {name:42s} {rate[(key, True)]:12,.0f} {rate[(key, False)]:12,.0f}")
+    print("ratios (of the medians)          curl field   no field   goal")
+    for key, goal in (("torque", 1.0), ("muscle", 1.5), ("environment", 1.5)):
+        r = [rate[("mjofc", f)] / rate[(key, f)] for f in (True, False)]
+        print(f"  mjofc / {key + ' arm':22s} {r[0]:10.2f} {r[1]:10.2f}   >= {goal:g}")
+    return rate
+
+
+if __name__ == "__main__":
+    main()
