@@ -20,7 +20,6 @@ from __future__ import annotations
 import collections
 import numbers
 
-import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 from dm_control.mujoco.wrapper import core as dm_core
@@ -31,7 +30,26 @@ from dm_env import specs
 from ..sim.perturbations import check_gates, check_jumps
 from ..sim.runtime import Estimator, PlantArrays, Sensorimotor, gate_mask, lqg_state
 
-__all__ = ["OFCTask", "LQGAgent", "make_environment", "run_episode"]
+__all__ = ["Physics", "OFCTask", "LQGAgent", "make_environment", "run_episode"]
+
+
+class Physics(dm_mujoco.Physics):
+    """The plant's physics with the named quantities the task reads (dm_control's idiom: task
+    code never indexes raw arrays)."""
+
+    def plant_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(qpos, qvel, act), each with a leading trials axis of one: the rows the LQG model's
+        state is built from."""
+        d = self.data
+        return d.qpos[None], d.qvel[None], d.act[None]
+
+    def start(self, lin) -> None:
+        """Put the plant at the linearization's operating point (qpos, qvel, act, ctrl) and
+        compute the derived quantities (sensors)."""
+        d = self.data
+        d.qpos[:], d.qvel[:], d.act[:] = lin.qpos0, lin.qvel0, lin.act0
+        d.ctrl[:] = lin.ctrl0
+        self.forward()
 
 
 class OFCTask(base.Task):
@@ -61,10 +79,7 @@ class OFCTask(base.Task):
 
     # --- episode -------------------------------------------------------------------------
     def initialize_episode(self, physics):
-        lin = self.lqg.lin
-        physics.data.qpos[:], physics.data.qvel[:], physics.data.act[:] = lin.qpos0, lin.qvel0, lin.act0
-        physics.data.ctrl[:] = lin.ctrl0
-        mujoco.mj_forward(physics.model.ptr, physics.data.ptr)
+        physics.start(self.lqg.lin)
         self.body = Sensorimotor(self.lqg, physics.model.ptr, 1, perturbations=self.perturbations)
         self.body.start(PlantArrays.of_data(physics.data.ptr))
         x1 = self.policy.problem.x1
@@ -73,9 +88,8 @@ class OFCTask(base.Task):
         super().initialize_episode(physics)
 
     def _state(self, physics) -> np.ndarray:
-        d = physics.data
         z = {sm.name: zi for sm, zi in zip(self.lqg.sensor_models, self.body.z)}
-        return lqg_state(self.lqg, d.qpos[None], d.qvel[None], d.act[None], self.body.g, z, self.goal)[0]
+        return lqg_state(self.lqg, *physics.plant_state(), self.body.g, z, self.goal)[0]
 
     # --- specs ---------------------------------------------------------------------------
     def action_spec(self, physics):
@@ -100,7 +114,7 @@ class OFCTask(base.Task):
         for jp in self.jumps:
             if int(round(jp.time / self.lqg.dt)) == self.t and (jp.trials is None or np.asarray(jp.trials)[0]):
                 self.goal[jp.target] = self.goal[jp.target] + np.asarray(jp.delta, float)
-        mujoco.mj_forward(physics.model.ptr, physics.data.ptr)  # acceleration-stage sensors current
+        physics.forward()  # acceleration-stage sensors current
         self._x = self._state(physics)
         y = self.body.sense(self._rng)[0]
         mask = gate_mask(self.lqg, self.gates, time)
@@ -165,7 +179,7 @@ def make_environment(reach, *, seed=None, **task_options) -> control.Environment
     """A ``control.Environment`` over the plant of ``reach`` (episode: the policy's N-1 steps);
     ``seed`` is the task's ``random`` (see :class:`OFCTask`), ``task_options`` its other
     arguments (perturbations, gates, jumps)."""
-    physics = dm_mujoco.Physics.from_model(dm_core.MjModel(reach.model))  # wraps the same MjModel
+    physics = Physics.from_model(dm_core.MjModel(reach.model))  # wraps the same MjModel
     return control.Environment(physics, OFCTask(reach, random=seed, **task_options))
 
 
