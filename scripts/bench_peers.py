@@ -25,22 +25,23 @@ reading recorded; once with a 13 N·s/m curl field on the hand, once without.
   :func:`~mjofc.tasks.experiments.reaching.arm_reach` (``delay_steps=4``,
   ``second_order_muscle=True``) on MuJoCo's two-link arm, float64, its LQG policy and Kalman
   estimator, the field through ``xfrc_applied``; a new batch each run, as a user's call makes.
-* MotorNet torque arm: ``motornet.skeleton.TwoDofArm`` (MotorNet's arm, the skeleton its
-  effectors drive) under joint torques through a 40-ms first-order filter, stepped by MotorNet's
-  own Euler step (``Skeleton.ode``, ``.integrate``, ``.joint2cartesian``: the calls of
-  ``Effector._euler``), joint damping 0.05 N·m·s/rad; senses joint angles, velocities and
-  torques (6, as mjofc's arm); the field as ``endpoint_load``.
+* MotorNet torque arm: ``motornet.effector.Reacher`` with ``motornet.muscle.ReluMuscle`` —
+  MotorNet's two-link arm (``TwoDofArm``) driven by four actuators of constant moment arms
+  (shoulder and elbow flexor, extensor) whose force is linear in their activation, i.e. joint
+  torques through activation dynamics, as mjofc's arm; ``Effector.step(commands,
+  endpoint_load=...)``; senses the joint state and the four forces (8).
 * MotorNet muscle arm: ``motornet.effector.RigidTendonArm26`` with
-  ``motornet.muscle.RigidTendonHillMuscle`` (six muscles), ``Effector.step(excitations,
-  endpoint_load=...)``; senses the joint state and the muscle lengths and velocities (16).
-* The same muscle arm inside ``motornet.environment.Environment``, MotorNet's own delays and
-  noise (``proprioception_delay``, ``vision_delay``, ``proprioception_noise``,
-  ``vision_noise``): its observation (16 values) is the estimator's y.
+  ``motornet.muscle.RigidTendonHillMuscle`` (six muscles); senses the joint state and the muscle
+  lengths and velocities (16).
+* Each arm also inside ``motornet.environment.Environment``, with MotorNet's own delays and noise
+  (``proprioception_delay``, ``vision_delay``, ``proprioception_noise``, ``vision_noise``): its
+  observation is the estimator's y.
 
-MotorNet's estimator gains are seeded random matrices of the sizes above (contracting, so that
-nothing diverges): the timing is of the loop, not of a policy. Goals: mjofc / torque arm ≥ 1.0,
-mjofc / muscle arm ≥ 1.5. The load average is printed with the numbers: on a shared machine the
-absolute figures move with it, the ratios less.
+Every MotorNet effector has joint damping 0.05 N·m·s/rad, as mjofc's arm, and takes the field
+as ``endpoint_load``. MotorNet's estimator gains are seeded random matrices of the sizes above
+(contracting, so that nothing diverges): the timing is of the loop, not of a policy. Goals:
+mjofc / torque arm ≥ 1.0, mjofc / muscle arm ≥ 1.5. The load average is printed with the
+numbers: on a shared machine the absolute figures move with it, the ratios less.
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ __all__ = ["main", "MOTORNET_SIDE"]
 
 DEFAULT_PYTHON = "/tmp/motornet-venv/bin/python"
 FIELD = 13.0  # N·s/m, curl
-ARMS = ("torque", "muscle", "environment")
+ARMS = ("torque", "torque-env", "muscle", "muscle-env")
 
 #: MotorNet's side, run by the MotorNet environment's python: argv[1] is the set-up (JSON); each
 #: request line on stdin names an arm and the field; it answers one JSON line per request.
@@ -85,101 +86,81 @@ def gains(m, p):  # contracting estimator and feedback gains, time-varying as mj
     return Lt, G
 
 
-class TorqueArm:
-    m, p = 2, 6
-
-    def __init__(self):
-        eff = mn.effector.Effector(skeleton=mn.skeleton.TwoDofArm(), muscle=mn.muscle.ReluMuscle(), timestep=dt)
-        self.skel, self.a, self.b = eff.skeleton, 1.0 - float(np.exp(-dt / 0.04)), 0.05
-
-    def reset(self):
-        self.joint, self.act = Q0.clone(), torch.zeros(B, 2)
-        self.cart = self.skel.joint2cartesian(self.joint)
-
-    def sense(self):
-        return torch.cat([self.joint, self.act], dim=1)
-
-    def step(self, u, load):
-        self.act = self.act + self.a * (u - self.act)
-        acc = self.skel.ode(self.act - self.b * self.joint[:, 2:], self.joint, load)
-        self.joint = self.skel.integrate(dt, acc, self.joint)
-        self.cart = self.skel.joint2cartesian(self.joint)
+def torque_arm():  # MotorNet's torque-driven arm: four ReLU actuators with constant moment arms
+    return mn.effector.Reacher(muscle=mn.muscle.ReluMuscle(), timestep=dt, damping=0.05,
+                               muscle_kwargs={"max_isometric_force": [20.0] * 4})
 
 
-class MuscleArm:
-    m, p = 6, 16
-
-    def __init__(self):
-        self.eff = mn.effector.RigidTendonArm26(muscle=mn.muscle.RigidTendonHillMuscle(), timestep=dt, damping=0.05)
-
-    def reset(self):
-        self.eff.reset(options={"batch_size": B, "joint_state": Q0})
-
-    @property
-    def cart(self):
-        return self.eff.states["cartesian"]
-
-    def sense(self):
-        mus = self.eff.states["muscle"]
-        return torch.cat([self.eff.states["joint"], mus[:, 1], mus[:, 2]], dim=1)
-
-    def step(self, u, load):
-        self.eff.step(u, endpoint_load=load)
+def muscle_arm():
+    return mn.effector.RigidTendonArm26(muscle=mn.muscle.RigidTendonHillMuscle(), timestep=dt, damping=0.05)
 
 
-def closed_loop(plant, Lt, G, field):
-    m, p = plant.m, plant.p
+def senses_torque(eff):  # joint angles and velocities, actuator forces
+    return torch.cat([eff.states["joint"], eff.states["muscle"][:, eff.force_index]], dim=1)
+
+
+def senses_muscle(eff):  # joint angles and velocities, muscle lengths and velocities
+    mus = eff.states["muscle"]
+    return torch.cat([eff.states["joint"], mus[:, 1], mus[:, 2]], dim=1)
+
+
+def closed_loop(eff, senses, Lt, G, field):
+    m, p = Lt.shape[2], G.shape[1] - n - Lt.shape[2]
     sd = 0.01 * torch.ones(p)
     rec_s, rec_y = torch.empty(N, B, p), torch.empty(N - 1, B, p)
     rec_u, rec_x = torch.empty(N - 1, B, m), torch.empty(N, B, n)
-    plant.reset()
+    eff.reset(options={"batch_size": B, "joint_state": Q0})
     xhat, zero = torch.zeros(B, n), torch.zeros(B, 2)
-    delay = [plant.sense()] * d  # the last d readings, oldest first
+    delay = [senses(eff)] * d  # the last d readings, oldest first
     for t in range(N - 1):
-        s = plant.sense()
+        s = senses(eff)
         rec_s[t], rec_x[t] = s, xhat
         delay.append(s)
         y = delay.pop(0) + sd * torch.randn(B, p, generator=gen)
         u = xhat @ Lt[t]
         xhat = torch.cat([xhat, u, y], dim=1) @ G[t]
         un = u * (1.0 + sigma * torch.randn(B, m, generator=gen))
-        plant.step(un, plant.cart[:, 2:] @ CURL.T if field else zero)
+        eff.step(un, endpoint_load=eff.states["cartesian"][:, 2:] @ CURL.T if field else zero)
         rec_u[t], rec_y[t] = un, y
-    rec_s[N - 1], rec_x[N - 1] = plant.sense(), xhat
-    return float(plant.cart[:, :2].mean())
+    rec_s[N - 1], rec_x[N - 1] = senses(eff), xhat
+    return float(eff.states["fingertip"].mean())
 
 
-def environment_loop(env, Lt, G, field):
-    rec_y, rec_u, rec_x = torch.empty(N, B, 16), torch.empty(N - 1, B, 6), torch.empty(N, B, n)
+def environment_loop(env, senses, Lt, G, field):
+    m, p = Lt.shape[2], G.shape[1] - n - Lt.shape[2]
+    rec_y, rec_u, rec_x = torch.empty(N, B, p), torch.empty(N - 1, B, m), torch.empty(N, B, n)
     y, _ = env.reset(seed=cfg["seed"], options={"batch_size": B, "joint_state": Q0})
     xhat, zero = torch.zeros(B, n), torch.zeros(B, 2)
     for t in range(N - 1):
         rec_y[t], rec_x[t] = y, xhat
         u = xhat @ Lt[t]
         xhat = torch.cat([xhat, u, y], dim=1) @ G[t]
-        un = u * (1.0 + sigma * torch.randn(B, 6, generator=gen))
-        load = env.states["cartesian"][:, 2:] @ CURL.T if field else zero
-        y = env.step(un, endpoint_load=load)[0]
+        un = u * (1.0 + sigma * torch.randn(B, m, generator=gen))
+        y = env.step(un, endpoint_load=env.states["cartesian"][:, 2:] @ CURL.T if field else zero)[0]
         rec_u[t] = un
     rec_y[N - 1], rec_x[N - 1] = y, xhat
     return float(env.states["fingertip"].mean())
 
 
+def environment(eff):
+    return mn.environment.Environment(effector=eff, max_ep_duration=(N - 1) * dt, proprioception_delay=d * dt,
+                                      vision_delay=d * dt, proprioception_noise=0.01, vision_noise=0.01,
+                                      differentiable=True)
+
+
 with torch.no_grad():
-    torque, muscle = TorqueArm(), MuscleArm()
-    env = mn.environment.Environment(
-        effector=mn.effector.RigidTendonArm26(muscle=mn.muscle.RigidTendonHillMuscle(), timestep=dt, damping=0.05),
-        max_ep_duration=(N - 1) * dt, proprioception_delay=d * dt, vision_delay=d * dt,
-        proprioception_noise=0.01, vision_noise=0.01, differentiable=True)
-    runs = {"torque": (closed_loop, torque, gains(2, 6)), "muscle": (closed_loop, muscle, gains(6, 16)),
-            "environment": (environment_loop, env, gains(6, 16))}
+    env_t, env_m = environment(torque_arm()), environment(muscle_arm())
+    runs = {"torque": (closed_loop, torque_arm(), senses_torque, gains(4, 8)),
+            "muscle": (closed_loop, muscle_arm(), senses_muscle, gains(6, 16)),
+            "torque-env": (environment_loop, env_t, None, gains(4, env_t.observation_space.shape[0])),
+            "muscle-env": (environment_loop, env_m, None, gains(6, env_m.observation_space.shape[0]))}
     print(json.dumps({"ready": True, "torch": torch.__version__, "motornet": getattr(mn, "__version__", "?"),
                       "threads": torch.get_num_threads()}), flush=True)
     for line in sys.stdin:
         req = json.loads(line)
-        fn, plant, (Lt, G) = runs[req["arm"]]
+        fn, plant, senses, (Lt, G) = runs[req["arm"]]
         t0 = time.perf_counter()
-        check = fn(plant, Lt, G, req["field"])
+        check = fn(plant, senses, Lt, G, req["field"])
         print(json.dumps({"seconds": time.perf_counter() - t0, "check": check}), flush=True)
 '''
 
@@ -258,17 +239,18 @@ def main(argv=None) -> dict:
     finally:
         mn.close()
     rate = {k: T * (N - 1) / statistics.median(v) for k, v in times.items()}
-    names = {"mjofc": "mjofc closed loop (MuJoCo, LQG)", "torque": "MotorNet torque arm (TwoDofArm)",
-             "muscle": "MotorNet muscle arm (RigidTendonArm26)", "environment": "MotorNet muscle arm in its Environment"}
+    names = {"mjofc": "mjofc closed loop (MuJoCo, LQG)", "torque": "MotorNet torque arm (Reacher, ReLU)",
+             "torque-env": "  the same in its Environment", "muscle": "MotorNet muscle arm (RigidTendonArm26)",
+             "muscle-env": "  the same in its Environment"}
     print(f"{T} trials x {N - 1} steps, dt {dt * 1e3:g} ms, {delay}-step delay; median of {args.repeats}, "
           f"interleaved; trial-steps/s; {_load()}")
     print(f"  {'':42s} {'curl field':>12s} {'no field':>12s}")
     for key, name in names.items():
         print(f"  {name:42s} {rate[(key, True)]:12,.0f} {rate[(key, False)]:12,.0f}")
-    print("ratios (of the medians)          curl field   no field   goal")
-    for key, goal in (("torque", 1.0), ("muscle", 1.5), ("environment", 1.5)):
+    print(f"  {'ratios (of the medians)':46s} {'curl field':>10s} {'no field':>10s}   goal")
+    for key, goal in (("torque", 1.0), ("torque-env", 1.0), ("muscle", 1.5), ("muscle-env", 1.5)):
         r = [rate[("mjofc", f)] / rate[(key, f)] for f in (True, False)]
-        print(f"  mjofc / {key + ' arm':22s} {r[0]:10.2f} {r[1]:10.2f}   >= {goal:g}")
+        print(f"  mjofc / {names[key].strip():38s} {r[0]:10.2f} {r[1]:10.2f}   >= {goal:g}")
     return rate
 
 

@@ -10,8 +10,9 @@
   ``x̂' = x̂ (A - K H)' + u B' + y K'`` with the K columns of gated modalities set to zero.
 
 Every array is (trials, ...). The random draws per step are, in this order: sensor noise (in
-:meth:`Sensorimotor.sense`), then motor noise (in :meth:`Sensorimotor.act`), so a loop over one
-trial and a batch of one draw the same numbers from the same generator.
+:meth:`Sensorimotor.sense`, or :meth:`Sensorimotor.read_out` where the closed loop splits it),
+then motor noise (in :meth:`Sensorimotor.act`), so a loop over one trial and a batch of one draw
+the same numbers from the same generator.
 """
 
 from __future__ import annotations

@@ -148,7 +148,7 @@ def plot_sim10(marks, cost, cost_opt, obs, resh, obs_opt, resh_opt, half_at, *, 
             ax.axvline(half_at, color="tab:blue", ls=":", lw=1.5)
         # the gap itself, where it first reaches half the optimal law's (often the first evaluation)
         axes[1].plot([half_at, half_at], [lo, hi], "-", color="tab:blue", lw=3, solid_capstyle="butt",
-                     label=f"gap ≥ half the optimal law's: from evaluation {half_at}")
+                     label="observed–reshuffled gap where it first reaches half the optimal law's")
         axes[1].annotate(f"gap ≥ half the optimal\nlaw's at evaluation {half_at}", xy=(half_at, 0.5 * (lo + hi)),
                          xytext=(40, 0), textcoords="offset points", va="center", fontsize=8, color="tab:blue",
                          arrowprops=dict(arrowstyle="->", color="tab:blue"))
