@@ -266,6 +266,29 @@ def test_mean_square_radius_converges_where_power_iteration_oscillates():
     assert mean_square_radius(Abar, [M]) == pytest.approx(0.5, rel=1e-9)
 
 
+def test_mean_square_radius_raises_when_it_cannot_converge():
+    """Where power iteration has not settled and the exact operator is too large to decompose,
+    the radius is not guessed."""
+    rng = np.random.default_rng(0)
+    d = 100                                   # 5050 symmetric unknowns
+    Abar = -np.eye(d) + 0.1 * rng.standard_normal((d, d))
+    with pytest.raises(RuntimeError, match="did not converge in 5 steps"):
+        mean_square_radius(Abar, [0.3 * rng.standard_normal((d, d))], iters=5)
+
+
+def test_a_truncated_iteration_raises_unless_asked_to_warn():
+    """max_iter reached is an error; ``if_unconverged="warn"`` returns the last iterate with a
+    RuntimeWarning and its residual above gain_tol."""
+    A, B, Q, R, U, kw = single_joint()
+    with pytest.raises(RuntimeError, match="did not converge in max_iter=3"):
+        solve_infinite_horizon(A, B, Q, R, U, **kw, max_iter=3)
+    with pytest.warns(RuntimeWarning, match="did not converge in max_iter=3"):
+        pol = solve_infinite_horizon(A, B, Q, R, U, **kw, max_iter=3, if_unconverged="warn")
+    assert pol.iterations == 3 and pol.residual > 1e-5
+    with pytest.raises(ValueError, match="if_unconverged must be 'raise' or 'warn'"):
+        solve_infinite_horizon(A, B, Q, R, U, **kw, if_unconverged="ignore")
+
+
 def test_no_step_that_raises_the_cost_is_accepted(monkeypatch):
     """Regression: a step that still raised the cost after ten halvings was accepted. The costs of
     the accepted iterates (the steady states the next gain update starts from) never rise."""

@@ -19,8 +19,9 @@ P (the d(d+1)/2 unknowns of the lower triangle, d = 2N): a direct dense solve (3
 the single-joint arm, 666 for the point mass) — exact, with no convergence condition of its own
 (a Smith/Stein-type iteration would need the noise to be small). 𝓚's eigenvalues are the
 mean-square stability test (the closed loop is mean-square stable iff 𝓚 is Hurwitz; the
-eigenvalues of Ā alone are not enough when multiplicative noise is present), computed without
-the big eigenproblem through the equivalent spectral-radius test of :func:`mean_square_radius`.
+eigenvalues of Ā alone are not enough when multiplicative noise is present), computed through
+the equivalent spectral-radius test of :func:`mean_square_radius` (power iteration, with the
+exact eigenproblem on symmetric matrices where it does not settle).
 """
 
 from __future__ import annotations

@@ -254,8 +254,8 @@ def _search(sys, K, L, dK, dL, cost, V_blocks, halvings: int):
 
 
 def solve_infinite_horizon(A, B, Q, R, U, *, C, D, Z=None, tau=None, F=None, Y=None, G=None,
-                           tol: float = 1e-10, gain_tol: float = 1e-5,
-                           max_iter: int = 500) -> InfiniteHorizonPolicy:
+                           tol: float = 1e-10, gain_tol: float = 1e-5, max_iter: int = 500,
+                           if_unconverged: str = "raise") -> InfiniteHorizonPolicy:
     """Optimal stationary K and L of Li et al. 2018 (eqs 2.10–2.13, derived in the module doc).
 
     A (n, n), B (n, m), Q, U (n, n) PSD, R (m, m) PD; per modality s: C[s] (p_s, n), D[s]
@@ -267,7 +267,9 @@ def solve_infinite_horizon(A, B, Q, R, U, *, C, D, Z=None, tau=None, F=None, Y=N
     is below gain_tol² · J and the step that led to them lowered J by less than tol · J (module
     docstring); no other rule counts as converged, and no step that raises J is taken. An
     iteration in which nothing lowers J any more, after a last step below tol, returns its gains
-    with a RuntimeWarning and ``policy.residual`` > gain_tol. With Q = U = 0 on a plant that is
+    with a RuntimeWarning and ``policy.residual`` > gain_tol. ``if_unconverged="warn"`` returns
+    the last iterate at ``max_iter`` the same way (for a deliberately truncated iteration; the
+    default ``"raise"`` raises). With Q = U = 0 on a plant that is
     mean-square stable without control, the optimum is u = 0 (L = 0, J = 0) and K does not enter
     the cost: both are returned as 0 with every direction in ``L_free`` and ``K_free``.
     Directions in which the gains are not determined are reported in ``policy.L_free`` and
@@ -284,11 +286,13 @@ def solve_infinite_horizon(A, B, Q, R, U, *, C, D, Z=None, tau=None, F=None, Y=N
     max_iter = positive_int("max_iter", max_iter)
     tol = positive_float("tol", tol, "the relative cost change that counts as converged")
     gain_tol = positive_float("gain_tol", gain_tol, "the relative gain change that counts as converged")
+    if if_unconverged not in ("raise", "warn"):
+        raise ValueError(f"if_unconverged must be 'raise' or 'warn'; got {if_unconverged!r}")
     with one_blas_thread():
-        return _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter)
+        return _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter, if_unconverged)
 
 
-def _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter):
+def _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter, if_unconverged):
     sys = augment(A, B, C, D, Z, tau, F, Y, G)
     n, m, N = sys["n"], sys["m"], sys["N"]
     Q = as_array("Q", Q, ndim=2)
@@ -324,7 +328,7 @@ def _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter):
             return policy(K0, L0, P, S, cost, 0, np.eye(N), np.eye(N), 0.0)
     try:
         K, L = riccati_start(sys, Qs, R)
-        K, L, P, S, cost, it = _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter)
+        K, L, P, S, cost, it = _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter, if_unconverged)
         P, S, cost, _ = steady_state(sys, K, L, V_blocks, check="full")   # the final, full test
     except (ValueError, RuntimeError) as exc:
         slow = slow_delay(sys, tau)
@@ -340,7 +344,7 @@ def _solve(A, B, Q, R, U, C, D, Z, tau, F, Y, G, tol, gain_tol, max_iter):
     return policy(K, L, P, S, cost, it, g.L_free, g.K_free, _update_change(g, K, L, cost))
 
 
-def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter):
+def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter, if_unconverged):
     """The damped (P, S) → (L, K) iteration from a start (K, L); see the module docstring."""
     K, L, (P, S, cost, _) = stable_start(sys, K, L, V_blocks)
     dJ = change = float("inf")
@@ -377,5 +381,9 @@ def _iterate(sys, K, L, R, V_blocks, tol, gain_tol, max_iter):
                 f"2^-{HALVINGS} along the stationarity update and {FALLBACKS} frozen-direction corrections) although "
                 f"the last step still lowered it by {dJ:.2g} and the update would change the gains by {change:.3g} "
                 f"> gain_tol = {gain_tol:g}")
-    raise RuntimeError(f"solve_infinite_horizon did not converge in max_iter={max_iter} iterations (last relative "
-                       f"changes: cost {dJ:.3g}, gains {change:.3g}); raise max_iter or loosen tol, gain_tol")
+    message = (f"solve_infinite_horizon did not converge in max_iter={max_iter} iterations (last relative changes: "
+               f"cost {dJ:.3g}, gains {change:.3g} (policy.residual))")
+    if if_unconverged == "warn":
+        warnings.warn(message + "; returning the last iterate", RuntimeWarning, stacklevel=4)
+        return K, L, P, S, cost, max_iter
+    raise RuntimeError(message + "; raise max_iter or loosen tol, gain_tol")

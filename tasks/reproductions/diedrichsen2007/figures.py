@@ -48,7 +48,7 @@ def gains_figure(ctx):
     ix = plant.index
     series = {c: controller(c).L for c in CURSORS}
     t = np.arange(series["one"].shape[0]) * plant.dt * 1000
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.4), layout="constrained")
     for cursor, ls in (("one", "-"), ("two", "--")):
         L = series[cursor]
         wn, bn = gain_block_norms(L)
@@ -68,7 +68,8 @@ def gains_figure(ctx):
     axes[2].set_xlabel("state (left hand 0–27 | right hand 28–55)")
     axes[2].set_title(f"|L| at {mid * 10} ms, one cursor")
     fig.colorbar(im, ax=axes[2])
-    fig.suptitle("Optimal gains: block-diagonal for two cursors, coupled for one cursor")
+    fig.suptitle("Optimal gains of the Euclidean model (Suppl. S10): block-diagonal for two cursors, coupled for one "
+                 "cursor")
     ctx.save_figure(fig, "gains")
 
 

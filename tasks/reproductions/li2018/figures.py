@@ -6,6 +6,8 @@ conditions and the simulated or measured arrays, and the figure's own parameters
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 from ...analysis import submovements as sm
@@ -250,7 +252,7 @@ def plot_fig10(ctx, conds, res, expected, ex, paths, *, jump_times, distance, ju
             for k in m["shoulder_steps"]:
                 axes[3].plot(k * DT, 1e2 * sp[k], "o", color=colors[tj], mfc="none")
         axes[3].set_xlabel("time (s)"), axes[3].set_ylabel("mean speed (cm/s)")
-        axes[3].set_title(f"(d) {label}", fontsize=9)
+        axes[3].set_title(textwrap.fill(f"(d) {label}", 60), fontsize=9)
     for ax in axes:
         ax.legend(fontsize=8)
     times = ", ".join(f"{int(round(1e3 * t))}" for t in jump_times)
