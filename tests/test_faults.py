@@ -409,3 +409,15 @@ def test_a_bogus_mujoco_gl_breaks_neither_help_nor_a_run(tmp_path):
     assert "CODES [0, 0, 2]" in done.stdout, done.stderr
     assert "MUJOCO_GL='bogus' is not an OpenGL backend" in done.stderr and "Traceback" not in done.stderr
     assert (tmp_path / "o" / "metrics.json").is_file() and not (tmp_path / "v").exists()
+
+
+def test_run_map_names_a_bad_mjofc_processes(monkeypatch):
+    """A bad MJOFC_PROCESSES reaching the Python API (not only the CLI) names the variable."""
+    import pytest
+
+    from mjofc.controllers.errors import BadInput
+    from mjofc.tasks.outputs.executor import run_map
+
+    monkeypatch.setenv("MJOFC_PROCESSES", "abc")
+    with pytest.raises(BadInput, match="MJOFC_PROCESSES"):
+        run_map(abs, [1, -2])

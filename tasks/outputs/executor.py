@@ -21,6 +21,8 @@ import sys
 from concurrent.futures import Executor, ProcessPoolExecutor
 from typing import Callable, Iterable, Sequence
 
+from ...controllers.errors import BadInput
+
 __all__ = ["run_map", "progress", "scheduler_address"]
 
 
@@ -77,7 +79,7 @@ def run_map(fn: Callable, items: Sequence, *, processes: int | None = None, exec
         with _dask_executor(address) as pool:
             return list(progress(pool.map(fn, items), len(items), label))
     if processes is None:
-        processes = int(os.environ.get("MJOFC_PROCESSES", os.cpu_count() or 1))
+        processes = _env_processes()
     if processes <= 1 or len(items) <= 1:
         return list(progress(map(fn, items), len(items), label))
     pool = ProcessPoolExecutor(max_workers=min(processes, len(items)))
@@ -88,3 +90,17 @@ def run_map(fn: Callable, items: Sequence, *, processes: int | None = None, exec
         raise
     finally:
         pool.shutdown()
+
+
+def _env_processes() -> int:
+    """``MJOFC_PROCESSES`` (a positive integer) or the number of CPUs; a bad value is named."""
+    text = os.environ.get("MJOFC_PROCESSES")
+    if text is None:
+        return os.cpu_count() or 1
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise BadInput(f"the environment variable MJOFC_PROCESSES must be a positive integer; got {text!r}")
+    return value
