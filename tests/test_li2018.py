@@ -296,10 +296,10 @@ def test_fig10_point_mass_with_one_policy(tmp_path):
     # departure, whose measured feature count is its record's (checked by check_claim_records)
     printed = claim(res, "irregular mean speed for later jumps (printed")
     assert printed.kind == "departure" and printed.measured == sum(m["speed_features"]) == 0
-    # the sensitivity run (Q position × 10⁴) reaches at the paper's time scale, and its speed
-    # shape is judged by the same criterion
+    # the sensitivity run (Q position × 10⁴) reaches at the paper's time scale (about a second,
+    # not the printed model's 13 s), and its speed shape is judged by the same criterion
     sens = m["sensitivity_q_position_x1e4"]
-    assert all(700 < d < 1200 for d in sens["duration_ms"])
+    assert all(500 < d < 2000 for d in sens["duration_ms"])
     assert claim(res, "sensitivity run").held == (sens["speed_features"][-1] > sens["speed_features"][0])
     # the printed point mass reaches in ~13 s (module docstring): pinned so that a change of the
     # model shows up here

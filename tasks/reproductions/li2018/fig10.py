@@ -38,14 +38,16 @@ Choices and findings:
   were not measured).
 * Sensitivity run (every run, ``sensitivity_q_position_x1e4`` in the metrics): the policy
   re-solved with Q's position entries × 10⁴ and nothing else changed, its expected paths
-  measured like the printed model's. Its iteration converges slowly (relative gain changes
-  ≈ 1e-3 per iteration for hundreds of iterations), so it is solved to a relative change of the
-  cost below 1e-5 and of the gains below 1e-2 per iteration (:data:`SENSITIVITY_TOL`; 20
-  iterations). Continuing the same iteration to 100 and 200 iterations moves the durations from
-  0.86, 0.97, 1.07 s to 0.83, 0.96, 1.05 s and 0.81, 0.96, 1.03 s and leaves the speed features
-  at 0, 0, 1 (a shoulder after the 300-ms jump, 1.5 % of the peak deceleration, none for 100 or
-  200 ms): at the paper's time scale the shape claim holds by this criterion, weakly — the two
-  earlier jumps are as smooth as each other. Its speed-shape claim is reported beside the
+  measured like the printed model's. Its gain iteration converges slowly (relative gain changes
+  ≈ 1e-3 per iteration for hundreds of iterations) and does not meet the solver's convergence
+  rule (cost and gains both stationary) within 500 iterations, so it is reported at a fixed 20
+  iterations (:data:`SENSITIVITY_TOL`, ``if_unconverged="warn"``: a RuntimeWarning says so; the
+  policy's ``residual`` says how far from stationary it is). Its durations are then ≈ 1.05–1.2 s
+  (``metrics.json`` has this run's values), an order of magnitude below the printed model's
+  13 s; under the earlier stopping rule (flat cost) they were 0.86–1.07 s with speed features
+  0, 0, 1. Where the iteration stops moves the shape result, so the sensitivity run says only
+  whether the shape claim can come out at the paper's time scale. Its speed-shape claim is
+  reported beside the
   printed model's departure, labelled as the sensitivity run.
 """
 
@@ -75,7 +77,7 @@ HEADING_MIN_SPEED = 0.10       # heading only where the mean speed is >= 10 % of
 FEATURE_FLOOR = 1e-9           # speed features of the noise-free expected path: rounding guard only
 MC_FAMILY_P = 0.01             # Monte-Carlo check: family-wise p, Bonferroni over every compared value
 SENSITIVITY_Q_POSITION = 1e4   # the sensitivity run: Q's position entries × 10⁴ (module docstring)
-SENSITIVITY_TOL = {"tol": 1e-5, "gain_tol": 1e-2, "max_iter": 500}
+SENSITIVITY_TOL = {"tol": 1e-5, "gain_tol": 1e-2, "max_iter": 20, "if_unconverged": "warn"}
 SENSITIVITY_KEY = "sensitivity_q_position_x1e4"
 
 
