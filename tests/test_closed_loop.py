@@ -393,3 +393,22 @@ def test_a_reading_without_delay_or_one_that_depends_on_the_controls_takes_a_for
     accel = plant('<general name="a" joint="j" dyntype="filterexact" dynprm="0.04"/>',
                   '<jointpos joint="j"/><accelerometer site="s"/>')
     assert _state_only(accel, np.arange(1)) and not _state_only(accel, np.arange(4))  # only the rows read count
+
+
+def test_the_closed_loop_benchmark_runs(capsys):
+    """A smoke test of ``scripts/bench_closed_loop.py`` (tiny sizes; speed is measured by running
+    the benchmark, not here)."""
+    from mjofc.scripts import bench_closed_loop
+
+    ratio = bench_closed_loop.main(["--quick"])
+    out = capsys.readouterr().out
+    assert ratio > 0 and out.strip().endswith(f"ratio={ratio:.3f}")
+    assert "closed loop / raw stepping (its route)" in out and "load average" in out
+
+
+def test_the_peer_benchmark_says_how_to_set_up_motornet(tmp_path):
+    from mjofc.scripts import bench_peers
+
+    with pytest.raises(SystemExit, match="no MotorNet environment at .*nowhere.*docstring"):
+        bench_peers.main(["--motornet-python", str(tmp_path / "nowhere" / "python"), "--trials", "2", "--steps", "3"])
+    assert "pip install torch==2.13.0" in bench_peers.__doc__ and "motornet==0.3.0" in bench_peers.__doc__

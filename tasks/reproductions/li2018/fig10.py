@@ -266,15 +266,20 @@ def fig10(ctx):
                   quote=IRREGULAR_QUOTE, where=IRREGULAR_WHERE,
                   reason="with the printed Q, R, U, G, Y the reach lasts ≈ 13 s and the mean speed peaks at ≈ 0.4 s, "
                          "after every jump, and decays without a second peak or a shoulder for every jump time; "
-                         "sensitivity (module docstring): no single change of the printed matrices tried gives "
-                         "a shoulder except Q position × 10⁴, whose reach (≈ 0.86 s) is at the paper's time scale "
-                         f"({SENSITIVITY_KEY} and the claim beside this one)",
+                         "sensitivity (module docstring): Q position × 10⁴ alone brings the reach to the paper's "
+                         f"time scale (≈ 1.05–1.2 s; {SENSITIVITY_KEY} and the claim beside this one)",
                   measured=sum(metrics["speed_features"]), expected=(0, 0)),
-        paper("more irregular mean speed for later jumps (sensitivity run: Q position entries × 10⁴, not the "
-              "paper's model)",
-              more_irregular(sens["speed_features"]), _features_detail(sens),
-              quote=IRREGULAR_QUOTE, where=IRREGULAR_WHERE,
-              criterion=IRREGULAR_CRITERION + "; on the sensitivity run's expected paths"),
+        departure("more irregular mean speed for later jumps (sensitivity run: Q position entries × 10⁴, not "
+                  "the paper's model)",
+                  more_irregular(sens["speed_features"]), _features_detail(sens),
+                  quote=IRREGULAR_QUOTE, where=IRREGULAR_WHERE,
+                  reason="at the paper's time scale too (durations ≈ 1.05–1.2 s) the expected mean speed has one "
+                         "peak and no shoulder at every jump time, by the same criterion as the printed model ("
+                         + IRREGULAR_CRITERION + "); this variant's gain iteration does not meet the solver's "
+                         "convergence rule within 500 iterations and is reported at 20 (module docstring); under "
+                         "the earlier flat-cost stopping rule it showed one shoulder after the 300-ms jump, so the "
+                         "shape depends on where the iteration stops",
+                  measured=sum(sens["speed_features"]), expected=(0, 0)),
         paper("longer durations for later jumps (mean speed < 0.5 cm/s for 40 ms)",
               None not in dur and ordered(dur),
               "expected path (ms): " + ", ".join("n/a" if x is None else f"{x:.0f}" for x in dur)
