@@ -250,7 +250,8 @@ def main(argv=None) -> dict:
     print(f"  {'ratios (of the medians)':46s} {'curl field':>10s} {'no field':>10s}   goal")
     for key, goal in (("torque", 1.0), ("torque-env", 1.0), ("muscle", 1.5), ("muscle-env", 1.5)):
         r = [rate[("mjofc", f)] / rate[(key, f)] for f in (True, False)]
-        print(f"  mjofc / {names[key].strip():38s} {r[0]:10.2f} {r[1]:10.2f}   >= {goal:g}")
+        label = f"MotorNet {key.split('-')[0]} arm" + (" in its Environment" if key.endswith("env") else "")
+        print(f"  mjofc / {label:38s} {r[0]:10.2f} {r[1]:10.2f}   >= {goal:g}")
     return rate
 
 
