@@ -225,10 +225,12 @@ def test_fig1_3_terminal_vision_matters_with_one_policy(tmp_path):
     assert claim(res, "more accurate than initial").held
     assert claim(res, "terminal similar to full").held
     assert 1.6 < m["endpoint_sd_none"] / m["endpoint_sd_full"] < 2.5
-    # Fig. 3 is a departure: the gap is smaller for slow trials in the point estimate, by less
-    # than 3 s.e. (its record's range, checked by check_claim_records)
+    # Fig. 3: the gap is smaller for slow trials. The claim needs 3 s.e. (default run, 1,000
+    # trials: 3.9 s.e.); at 300 trials the difference is expected at ≈ 3.9·√0.3 ≈ 2 s.e., so only
+    # its direction is asserted here
     gap = claim(res, "smaller for slow trials")
-    assert gap.kind == "departure" and gap.measured == m["endpoint_sd_gap_difference_se"]
+    assert gap.kind == "paper" and m["endpoint_sd_gap_difference_se"] > 0
+    assert m["endpoint_sd_gap_fast"] > m["endpoint_sd_gap_slow"]
     assert m["endpoint_sd_gap_fast"] > 0 and m["endpoint_sd_gap_slow"] > 0
     assert m["endpoint_sd_gap_fast_at_1s"] > 0 and m["endpoint_sd_gap_slow_at_1s"] > 0
     assert m["n_fast_full"] > 5 and m["n_slow_full"] > 5
@@ -300,6 +302,8 @@ def test_fig10_point_mass_with_one_policy(tmp_path):
     # not the printed model's 13 s), and its speed shape is judged by the same criterion
     sens = m["sensitivity_q_position_x1e4"]
     assert all(500 < d < 2000 for d in sens["duration_ms"])
+    assert all(t < 0.3 for t in sens["peak_speed_time_s"])          # printed model: ≈ 0.4 s
+    assert sens["growth_rate_vision_off_per_s"] < 0 and "diverged" not in sens   # its hand-invisible loop is stable
     assert claim(res, "sensitivity run").held == (sens["speed_features"][-1] > sens["speed_features"][0])
     # the printed point mass reaches in ~13 s (module docstring): pinned so that a change of the
     # model shows up here

@@ -44,11 +44,17 @@ Choices and findings:
   iterations (:data:`SENSITIVITY_TOL`, ``if_unconverged="warn"``: a RuntimeWarning says so; the
   policy's ``residual`` says how far from stationary it is). Its durations are then ≈ 1.05–1.2 s
   (``metrics.json`` has this run's values), an order of magnitude below the printed model's
-  13 s; under the earlier stopping rule (flat cost) they were 0.86–1.07 s with speed features
-  0, 0, 1. Where the iteration stops moves the shape result, so the sensitivity run says only
-  whether the shape claim can come out at the paper's time scale. Its speed-shape claim is
-  reported beside the
-  printed model's departure, labelled as the sensitivity run.
+  13 s, with the speed peak at ≈ 0.16 s, and its speed features are 0, 0, 0. Where the
+  iteration stops moves both: iterates of nearly the same cost (within 0.1 %) give 100-ms
+  reaches of 0.81–3.3 s and features 0, 0, 0 or 0, 0, 1 (a shoulder after the 300-ms jump of
+  1.5 % of the peak deceleration; iterates 20–200 of a damped iteration that stops on a flat
+  cost), and iterates far from stationary (residual ≈ 1) 2–3 features at every jump time; the
+  hand-invisible loop of some iterates is not even stable (vision-off growth rate +0.8/s; this
+  run's is ``growth_rate_vision_off_per_s``). The slow tail of the reach is the vision-off loop's
+  slowest mode, which the optimization with both senses on does not pin down. So the sensitivity
+  run says only that the shape claim does not come out robustly at the paper's time scale
+  either; its claim is reported beside the printed model's departure, labelled as the
+  sensitivity run.
 """
 
 from __future__ import annotations
@@ -142,6 +148,12 @@ def speed_features(speed: np.ndarray, k_end: int) -> dict:
             "features": max(len(peaks) - 1, 0) + len(shoulders)}
 
 
+def _time_to_90_percent(X: np.ndarray) -> float | None:
+    """When the mean path is first within 10 % of the start distance of the (final) target (s)."""
+    k = np.flatnonzero(np.hypot(X[:, 0], X[:, 1]) < 0.1 * PM_DISTANCE)
+    return float(k[0] * DT) if k.size else None
+
+
 def pm_measures(cond: Condition, X: np.ndarray) -> dict:
     """Duration (mean-speed criterion), lateral end position, largest heading change and
     speed shape of a mean path X (T, ≥4) relative to the target."""
@@ -162,6 +174,7 @@ def pm_measures(cond: Condition, X: np.ndarray) -> dict:
             "speed_features": shape["features"],
             "shoulder_steps": shape["shoulders"],
             "peak_speed_time_s": float(np.argmax(speed) * DT),
+            "time_to_90_percent_s": _time_to_90_percent(X),
             # total variation of the speed beyond that of one rise and one fall, over twice the
             # peak: 0 for a unimodal profile, > 0 for every extra dip and rise (blind to shoulders)
             "speed_irregularity": float((np.abs(np.diff(speed[k])).sum() - (2 * vmax - speed[0] - speed[k_end]))
@@ -206,7 +219,7 @@ def fig10(ctx):
     up = [i for i, c in enumerate(conds) if c.name.startswith("up")]
     metrics = {"jump_times_ms": [int(round(1e3 * t)) for t in PM_JUMP_TIMES]}
     for key in ("duration_ms", "final_lateral_m", "max_heading_change_deg", "speed_peaks", "speed_irregularity",
-                "speed_shoulders", "speed_features", "peak_speed_time_s"):
+                "speed_shoulders", "speed_features", "peak_speed_time_s", "time_to_90_percent_s"):
         metrics[key] = [ex[i][key] for i in up]
     metrics["final_lateral_down_m"] = [ex[i]["final_lateral_m"] for i in range(len(conds)) if i not in up]
     # the Monte-Carlo averages over the window, beside the expected path at the same time
@@ -228,17 +241,27 @@ def fig10(ctx):
     metrics["policy_position_gain"] = float(pol.L[0, 0])
 
     # the sensitivity run: Q's position entries × 10⁴, expected paths only (module docstring)
+    metrics["policy_growth_rate_vision_off_per_s"] = pol.mean_growth_rate((VISION,))
     spol = sensitivity_policy()
     up_conds = [conds[i] for i in up]
-    s_long, s_expected = expected_paths(spol, up_conds)
-    s_ex = [pm_measures(c, X) for c, X in zip(s_long, s_expected)]
     sens = {"label": "sensitivity run: Q position entries × 10⁴, all else printed (not the paper's model)",
             "q_position_scale": SENSITIVITY_Q_POSITION, "jump_times_ms": metrics["jump_times_ms"],
             "solver_tolerances": dict(SENSITIVITY_TOL), "iterations": int(spol.iterations),
-            "policy_position_gain": float(spol.L[0, 0])}
-    for key in ("duration_ms", "final_lateral_m", "max_heading_change_deg", "speed_peaks", "speed_shoulders",
-                "speed_features", "peak_speed_time_s", "speed_irregularity"):
-        sens[key] = [m[key] for m in s_ex]
+            "residual": float(getattr(spol, "residual", float("nan"))), "cost": float(spol.cost),
+            "policy_position_gain": float(spol.L[0, 0]),
+            "growth_rate_vision_off_per_s": spol.mean_growth_rate((VISION,))}
+    keys = ("duration_ms", "final_lateral_m", "max_heading_change_deg", "speed_peaks", "speed_shoulders",
+            "speed_features", "peak_speed_time_s", "time_to_90_percent_s", "speed_irregularity")
+    try:
+        s_long, s_expected = expected_paths(spol, up_conds)
+    except FloatingPointError as exc:   # its hand-invisible loop diverges: recorded, claim not as recorded
+        s_long, s_expected, s_ex = [], [], []
+        sens["diverged"] = str(exc)
+        sens.update({key: None for key in keys})
+    else:
+        s_ex = [pm_measures(c, X) for c, X in zip(s_long, s_expected)]
+        for key in keys:
+            sens[key] = [m[key] for m in s_ex]
     metrics[SENSITIVITY_KEY] = sens
 
     # plot
@@ -246,7 +269,7 @@ def fig10(ctx):
     plot_fig10(ctx, conds, res, expected, ex, paths, jump_times=PM_JUMP_TIMES, distance=PM_DISTANCE,
                jump=PM_JUMP, window=PM_WINDOW,
                sensitivity=("sensitivity run: Q position × 10⁴ (not the paper's model), expected speed; "
-                            "o = shoulder", s_expected, s_ex))
+                            "o = shoulder", s_expected, s_ex) if s_ex else None)
 
     # claims
     dur = metrics["duration_ms"]
@@ -271,15 +294,16 @@ def fig10(ctx):
                   measured=sum(metrics["speed_features"]), expected=(0, 0)),
         departure("more irregular mean speed for later jumps (sensitivity run: Q position entries × 10⁴, not "
                   "the paper's model)",
-                  more_irregular(sens["speed_features"]), _features_detail(sens),
+                  "diverged" not in sens and more_irregular(sens["speed_features"]),
+                  sens.get("diverged") or _features_detail(sens),
                   quote=IRREGULAR_QUOTE, where=IRREGULAR_WHERE,
                   reason="at the paper's time scale too (durations ≈ 1.05–1.2 s) the expected mean speed has one "
                          "peak and no shoulder at every jump time, by the same criterion as the printed model ("
                          + IRREGULAR_CRITERION + "); this variant's gain iteration does not meet the solver's "
-                         "convergence rule within 500 iterations and is reported at 20 (module docstring); under "
-                         "the earlier flat-cost stopping rule it showed one shoulder after the 300-ms jump, so the "
+                         "convergence rule within 500 iterations and is reported at 20 (module docstring); other "
+                         "stopping points of nearly the same cost show one shoulder after the 300-ms jump, so the "
                          "shape depends on where the iteration stops",
-                  measured=sum(sens["speed_features"]), expected=(0, 0)),
+                  measured=float("nan") if "diverged" in sens else sum(sens["speed_features"]), expected=(0, 0)),
         paper("longer durations for later jumps (mean speed < 0.5 cm/s for 40 ms)",
               None not in dur and ordered(dur),
               "expected path (ms): " + ", ".join("n/a" if x is None else f"{x:.0f}" for x in dur)

@@ -19,16 +19,14 @@ Choices (the paper leaves them open):
   (``endpoint_sd_gap_{fast,slow}_at_1s``).
 
 Claims (criteria in :mod:`.common`: 3 standard errors): terminal vision more accurate than
-initial vision; terminal ≈ full and initial ≈ none (no difference of 3 s.e.); and, as a
-departure, Fig. 3's smaller gap for slow trials. At 0.5 m the grouping puts ≈ 9 % of the
+initial vision; terminal ≈ full and initial ≈ none (no difference of 3 s.e.); Fig. 3's smaller
+gap for slow trials, judged on the difference of the gaps (``endpoint_sd_gap_difference_se``,
+in s.e.; delta-method s.e. of each group's s.d.). At 0.5 m the grouping puts ≈ 10–12 % of the
 trials below 0.45 s and ≈ 40 % above 0.6 s (the paper: "about a quarter" each), so the fast
-groups hold ≈ 80–110 trials per condition and their s.d. has a ≈ 13 % s.e. The slow trials'
-gap is the smaller one in every run seen, but at the paper's 1,000 trials the difference of the
-gaps (``endpoint_sd_gap_difference_se``, in s.e.) reaches 3 s.e. in only some of them: linear
-plant, seeds 0–4: 1.40, 2.90, 2.86, 0.88, 4.56; MuJoCo plant, seed 0: 3.28 (mean 2.6, s.d.
-1.3). At 1 s the gaps do not differ that way (seed 0: −2.1 s.e. linear, −1.1 MuJoCo). The
-departure records the difference as 2.6 ± 3 × 1.3 s.e. (:data:`GAP_RECORDED`): the claim's
-direction is reproduced, its significance at the paper's trial count is not reliable.
+groups hold ≈ 100–125 trials per condition and their s.d. has a ≈ 11 % s.e.; the difference of
+the gaps is 3.9 s.e. in the default run (linear plant, 1,000 trials, seed 0; seeds 1–7: 3.6,
+3.7, 2.0, 4.7, 4.0, 4.8, 5.5; MuJoCo plant, seed 0: 3.2), so the claim holds there with little
+margin. At 1 s the gaps do not differ that way (seed 0: −1.8 s.e.).
 """
 
 from __future__ import annotations
@@ -36,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from ....controllers.infinite_horizon import expected_path
-from .. import departure, paper, reproduction
+from .. import paper, reproduction
 from .common import (ARM_DISTANCE, DT, ENDPOINT_TIME, F, SE_CRITERION, VISION, Condition, arm_state, durations,
                      end_at_duration, fingerprint, fingerprint_claim, policy, sd_se, simulate_conditions, z_score)
 from .figures import plot_fig1, plot_fig2, plot_fig3
@@ -45,10 +43,6 @@ from .figures import plot_fig1, plot_fig2, plot_fig3
 FIG1_WINDOW = 1.2              # s simulated (end points at 1 s, durations need > 1 s)
 FAST_MAX, SLOW_MIN = 0.45, 0.6  # s, Fig. 3 groups
 VISION_CONDITIONS = ("full", "none", "initial", "terminal")
-# the Fig. 3 departure's record: the difference of the gaps in s.e. at 1,000 trials, mean and
-# s.d. over linear seeds 0–4 and MuJoCo seed 0 (module docstring); as recorded within 3 s.d.
-GAP_RECORDED = (2.6, 1.3)
-GAP_RANGE = (GAP_RECORDED[0] - 3 * GAP_RECORDED[1], GAP_RECORDED[0] + 3 * GAP_RECORDED[1])
 
 
 # --- build -----------------------------------------------------------------------------------
@@ -156,23 +150,20 @@ def fig1_3(ctx):
               where="Fig. 1b caption; §2.1",
               criterion="each pair's end-point s.d. at 1 s differ by less than 3 standard errors of the difference "
                         "(no difference detectable at the run's trial count)"),
-        departure("the initial/none minus terminal/full gap in end-point s.d. is smaller for slow trials (Fig. 3; "
-                  "end points at each trial's movement end)",
-                  z_gap is not None and z_gap > SE_CRITERION,
-                  f"gap fast {_mm(metrics['endpoint_sd_gap_fast'])} ± {_mm(gap_se['fast'][1])} mm "
-                  f"({metrics['fraction_fast']:.0%} of trials), slow {_mm(metrics['endpoint_sd_gap_slow'])} ± "
-                  f"{_mm(gap_se['slow'][1])} mm ({metrics['fraction_slow']:.0%} of trials): difference "
-                  f"{_z(z_gap)} s.e.; at 1 s instead: fast "
-                  f"{_mm(metrics['endpoint_sd_gap_fast_at_1s'])}, slow {_mm(metrics['endpoint_sd_gap_slow_at_1s'])} mm "
-                  f"({_z(metrics['endpoint_sd_gap_difference_se_at_1s'])} s.e.)",
-                  quote="the differences in end-point accuracy between the initial/no-vision conditions and the "
-                        "terminal/full vision conditions were smaller for the slow trials",
-                  where="Fig. 3; §2.1",
-                  reason="the slow trials' gap is the smaller one, but the fast groups are small (≈ 9 % of the "
-                         "trials at the 0.5-m reach, not the paper's quarter), so at 1,000 trials the difference of "
-                         "the gaps reaches 3 s.e. only in some runs (linear seeds 0–4: 1.4, 2.9, 2.9, 0.9, 4.6 s.e.; "
-                         "MuJoCo seed 0: 3.3); at 1 s it does not appear (module docstring)",
-                  measured=z_gap if z_gap is not None else float("nan"), expected=GAP_RANGE),
+        paper("the initial/none minus terminal/full gap in end-point s.d. is smaller for slow trials (Fig. 3; "
+              "end points at each trial's movement end)",
+              z_gap is not None and z_gap > SE_CRITERION,
+              f"gap fast {_mm(metrics['endpoint_sd_gap_fast'])} ± {_mm(gap_se['fast'][1])} mm "
+              f"({metrics['fraction_fast']:.0%} of trials), slow {_mm(metrics['endpoint_sd_gap_slow'])} ± "
+              f"{_mm(gap_se['slow'][1])} mm ({metrics['fraction_slow']:.0%} of trials): difference "
+              f"{_z(z_gap)} s.e.; at 1 s instead: fast "
+              f"{_mm(metrics['endpoint_sd_gap_fast_at_1s'])}, slow {_mm(metrics['endpoint_sd_gap_slow_at_1s'])} mm "
+              f"({_z(metrics['endpoint_sd_gap_difference_se_at_1s'])} s.e.; module docstring)",
+              quote="the differences in end-point accuracy between the initial/no-vision conditions and the "
+                    "terminal/full vision conditions were smaller for the slow trials",
+              where="Fig. 3; §2.1",
+              criterion="the fast trials' gap exceeds the slow trials' by more than 3 standard errors of the "
+                        "difference (delta-method s.e. of each group's end-point s.d.)"),
         fingerprint_claim([r["fingerprint"] for r in res]),
     ]
     return metrics, claims
