@@ -318,13 +318,29 @@ class MotorNoise:
         stack (T, k, n, m)."""
         return np.einsum("...nm,imk->...ink", B, self.M(B.shape[-1]))
 
-    def apply(self, u: np.ndarray, rng: np.random.Generator, Ms: np.ndarray | None = None) -> np.ndarray:
+    @staticmethod
+    def diagonal(Ms: np.ndarray) -> np.ndarray | None:
+        """σ (m,) where the stack ``Ms`` (k, m, m) is M_i = σ_i e_i e_i' for i = 1..m (each
+        actuator its own noise, the ``"independent"`` kind), else None."""
+        k = len(Ms)
+        if not k or Ms.shape[1] != k:
+            return None
+        sig = np.array([Ms[i, i, i] for i in range(k)])
+        return sig if np.array_equal(Ms, sig[:, None, None] * np.eye(k)[:, :, None] * np.eye(k)[:, None, :]) else None
+
+    def apply(self, u: np.ndarray, rng: np.random.Generator, Ms: np.ndarray | None = None,
+              sigma: np.ndarray | None = None) -> np.ndarray:
         """Noisy commands for u (trials, m): one scalar ε_i per trial and matrix (``Ms``: the
-        stack :meth:`M`, when the caller has formed it once)."""
+        stack :meth:`M`, when the caller has formed it once; ``sigma``: its :meth:`diagonal`,
+        which gives the same numbers as the products with the M_i in fewer operations)."""
         Ms = self.M(u.shape[1]) if Ms is None else Ms
         if not len(Ms):
             return u
         eps = rng.standard_normal((u.shape[0], len(Ms)))
+        if sigma is not None:  # u_i + ε_i (σ_i u_i): the loop below without its products with zeros
+            eps *= u * sigma
+            eps += u
+            return eps
         out = u.copy()
         for i, Mi in enumerate(Ms):
             out += eps[:, i:i + 1] * (u @ Mi.T)

@@ -22,7 +22,10 @@ bounded iterative LQG, task-space costs, its default noises and delays): the tim
 (the driver's iterations, once, untimed warm-up first) and the muscle arm's closed-loop rate,
 beside the torque arm's reach at the same trial count.
 
-Then the closed loop's rate at 100 trials over its rate at ``--trials``, and the telescopic pole
+Then the time of a closed-loop step split into the ``Batch.step`` call and the rest (the
+estimator, the sensor models, the noise draws, the records and the checks, in numpy): with raw
+stepping's time R per step and the rest's time E, the ratio closed loop / raw stepping is at most
+R / (R + E). Then the closed loop's rate at 100 trials over its rate at ``--trials``, and the telescopic pole
 (Todorov & Jordan 2002 Sim 7, no sensory delay, so the ``mjSTAGE_ACC`` route) at M = 10 and
 M = 20 segments over M = 3 (trial-steps/s, ``--pole-trials`` trials). Each repeat runs every item
 once, in turn; the numbers are medians over the repeats, in trial-steps per second, with the
@@ -99,6 +102,33 @@ def _closed(reach, T: int, perturbations, nthread: int, n_steps=None):
         run_closed_loop(reach.lqg, reach.model, reach.policy, T, np.random.default_rng(0), n_steps=n_steps,
                         perturbations=perturbations, nthread=nthread)
     return run
+
+
+class _TimedBatch(mujoco.batch.Batch):
+    """A batch that adds the seconds spent in its ``step`` calls to ``spent``."""
+
+    def step(self, *args, **kwargs):
+        t0 = time.perf_counter()
+        super().step(*args, **kwargs)
+        self.spent += time.perf_counter() - t0
+
+
+def _split(reach, T: int, perturbations, nthread: int, repeats: int) -> tuple[float, float]:
+    """Medians over ``repeats`` closed-loop runs of the µs per step spent in ``Batch.step`` and
+    outside it (the estimator, the sensor models, the noise draws, the records, the checks)."""
+    m = reach.model
+    stage = stepping(reach.lqg, m, Sensorimotor(reach.lqg, m, 1, perturbations=perturbations))
+    b = _TimedBatch(m, T, nthread=nthread, persistent=stage == mujoco.mjtStage.mjSTAGE_ACC)
+    inside, outside = [], []
+    steps = reach.policy.L.shape[0]
+    for _ in range(repeats + 1):  # the first: warm-up
+        b.spent = 0.0
+        t0 = time.perf_counter()
+        run_closed_loop(reach.lqg, m, reach.policy, T, np.random.default_rng(0), perturbations=perturbations, batch=b)
+        total = time.perf_counter() - t0
+        inside.append(b.spent / steps * 1e6)
+        outside.append((total - b.spent) / steps * 1e6)
+    return statistics.median(inside[1:]), statistics.median(outside[1:])
 
 
 def _reach_plan(plant: str, N: int, **options):
@@ -178,6 +208,10 @@ def main(argv=None) -> float:
     print(f"  closed loop rate at {small} trials / at {T}:       field "
           f"{rate[f'closed loop, curl field, {small} trials'] / cl:5.2f}   no field "
           f"{rate[f'closed loop, no field, {small} trials'] / cl0:5.2f}")
+    for name, pert in (("curl field", field), ("no field", ())):
+        inside, outside = _split(reach, T, pert, nt, args.repeats)
+        print(f"  closed loop, {name}, per step at {T} trials: Batch.step {inside:6.0f} µs, the rest "
+              f"{outside:5.0f} µs with the run's set-up (share {outside / (inside + outside):.2f})")
     print(f"  muscle arm / torque arm, reach task, closed loop, no field, {T} trials: "
           f"{rate['closed loop, reach task, muscle arm'] / rate['closed loop, reach task, torque arm']:5.2f}")
     for name, (built, seconds) in plans.items():

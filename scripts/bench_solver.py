@@ -12,12 +12,15 @@ interpreted passes (``backend="numpy"``) against the compiled ones (``backend="n
 (c) A random stable problem the size of the telescopic arm with M = 10 segments: n = 40,
     m = 19, p = 57, N = 100, noise 30 % of the signal (seeded, so that the iteration converges).
 
-For each: iterations, expected cost and ms per solve of both backends, interleaved (numpy,
+For each: iterations, expected cost, ms per solve and the passes' arithmetic rate
+(:func:`pass_flops` per ms) of both backends, interleaved (numpy,
 numba, numpy, ...), the median of ``--repeats`` runs after one untimed warm-up (which compiles
 the passes, or loads them from numba's cache), and the ratio of the medians. The two backends
 run the same kernels (:mod:`mjofc.controllers._lqg_passes`), so their iterations and costs
-agree. Then the infinite-horizon solver (its Kronecker-form generalized Lyapunov solves) on the
-2-D point mass and the single-joint arm: ms per solve. No assertions on time. ``--quick`` uses
+agree. Then one core's rate on a large product (:func:`dgemm_rate`): a solve whose passes run
+near it is bound by its arithmetic, not by the interpreter. Then the infinite-horizon solver
+(its Kronecker-form generalized Lyapunov solves) on the 2-D point mass and the single-joint arm:
+ms per solve. No assertions on time. ``--quick`` uses
 small sizes (a smoke test).
 
 On a shared machine multi-threaded BLAS can slow down ten-fold when other processes hold the
@@ -44,7 +47,8 @@ from mjofc.controllers.costs import CostBuilder, position_error, stop_error
 from mjofc.controllers.lqg import make_problem, solve_finite_horizon
 from mjofc.models.linear import tj_point_masses
 
-__all__ = ["via_point_problem", "random_problem", "full_problem", "bench", "bench_infinite", "main"]
+__all__ = ["via_point_problem", "random_problem", "full_problem", "pass_flops", "dgemm_rate", "bench", "bench_infinite",
+           "main"]
 
 VIA = (0.05, 0.10)   # m, via-point target
 END = (0.15, 0.0)    # m, end target
@@ -99,6 +103,36 @@ class Timing:
     total_ms: float
     ms_per_iter: float
     expected_cost: float
+
+
+def pass_flops(problem) -> float:
+    """Floating-point operations of one iteration (a forward and a backward pass of
+    :mod:`mjofc.controllers._lqg_passes`) on ``problem``, counted from the kernels' products:
+    2abc per (a×b)(b×c) product, p³/3 + 2p²n for the Cholesky solve, 2m³/3 + 2m²n for the LU
+    solve; additions of matrices left out (they are O(n²) against O(n³))."""
+    n, m, p, k, q, T = problem.n, problem.m, problem.p, problem.C.shape[0], problem.D.shape[0], problem.N - 1
+    forward = (16 * n**3 + 6 * n * n * p + 2 * n * p * p + q * (2 * p * n * n + 2 * p * p * n)
+               + p**3 / 3 + 2 * p * p * n + 2 * m * n * n + 2 * m * m * n
+               + k * (2 * n * m * m + 2 * n * n * m) + 2 * n * n * m)
+    backward = (2 * n * n * p + 4 * m * n * n + 2 * m * m * n + k * (2 * m * n * n + 2 * m * m * n)
+                + 2 * m**3 / 3 + 2 * m * m * n + 8 * n**3 + 6 * n * n * m + q * 4 * n**3
+                + 2 * n * n * p + 2 * n * p * p + q * 2 * n * n * p)  # the last three: K H, K Ω_ω, K D_j
+    return float(T * (forward + backward))
+
+
+def dgemm_rate(size: int = 400, repeats: int = 20) -> float:
+    """GFLOP/s of numpy's (BLAS's) ``size``×``size`` product on one thread: the rate a core
+    reaches on large products, for comparison with the passes' rate."""
+    from mjofc.controllers._threads import one_blas_thread
+
+    a, b = np.random.default_rng(0).standard_normal((2, size, size))
+    out = np.empty((size, size))
+    with one_blas_thread():
+        np.matmul(a, b, out=out)
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            np.matmul(a, b, out=out)
+        return 2 * size**3 * repeats / (time.perf_counter() - t0) / 1e9
 
 
 def _shape(problem) -> str:
@@ -180,15 +214,17 @@ def main(argv=None) -> int:
     for name, problem in problems:
         ts = bench(name, problem, repeats, backends)
         rows.append(ts)
-        print(f"  {name:<30} {ts[0].shape}")
+        print(f"  {name:<30} {ts[0].shape}   {pass_flops(problem) / 1e6:.2f} MFLOP per iteration")
         for t in ts:
             print(f"    {t.backend:<6} iterations {t.iterations:>3}   total {t.total_ms:9.2f} ms   "
-                  f"{t.ms_per_iter:7.3f} ms/iter   cost {t.expected_cost:.15g}")
+                  f"{t.ms_per_iter:7.3f} ms/iter   {pass_flops(problem) / t.ms_per_iter / 1e6:5.1f} GFLOP/s   "
+                  f"cost {t.expected_cost:.15g}")
         if len(ts) == 2:
             print(f"    numpy/numba time ratio {ts[0].total_ms / ts[1].total_ms:5.1f}×   "
                   f"same iterations: {ts[0].iterations == ts[1].iterations}   relative cost difference "
                   f"{abs(ts[0].expected_cost - ts[1].expected_cost) / abs(ts[0].expected_cost):.1e}")
         sys.stdout.flush()
+    print(f"  one core's 400×400 product (BLAS, one thread): {dgemm_rate():.1f} GFLOP/s")
     if not args.no_infinite and not args.quick:
         print(f"solve_infinite_horizon: median of {min(repeats, 3)} repeats")
         for name, ms, it in bench_infinite(min(repeats, 3)):

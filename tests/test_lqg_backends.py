@@ -143,3 +143,39 @@ def test_auto_falls_back_to_the_interpreted_kernels_without_numba(monkeypatch):
     L, cost = backward_pass(pr, K)
     assert solve(pr).expected_cost == pytest.approx(solve(pr, backend="numpy").expected_cost, rel=0, abs=0)
     assert np.isfinite(cost) and L.shape == (9, 2, 10)
+
+
+class _Counting(np.ndarray):
+    """An array whose 2-D products add their 2abc floating-point operations to ``flops``."""
+
+    flops = [0.0]
+
+    def __matmul__(self, other):
+        a, b = np.asarray(self), np.asarray(other)
+        if a.ndim == 2 and b.ndim == 2:
+            _Counting.flops[0] += 2.0 * a.shape[0] * a.shape[1] * b.shape[1]
+        return np.matmul(a, b).view(_Counting)
+
+    def __rmatmul__(self, other):
+        return _Counting.__matmul__(np.asarray(other).view(_Counting), self)
+
+
+@pytest.mark.parametrize("build", [via_point_problem, full_problem, random_problem])
+def test_bench_solver_flop_count_is_the_kernels_products(build):
+    """The benchmark's arithmetic rate rests on ``pass_flops``: it must count the products the
+    interpreted kernels perform (counted here on arrays that tally each product), plus the
+    Cholesky and LU solves' standard counts."""
+    from mjofc.controllers.lqg import _pass_arrays
+    from mjofc.scripts.bench_solver import pass_flops
+
+    pr = build()
+    arrays = [np.ascontiguousarray(a).view(_Counting) if isinstance(a, np.ndarray) and a.ndim >= 2 else a
+              for a in _pass_arrays(pr)]
+    T, n, m, p = pr.N - 1, pr.n, pr.m, pr.p
+    _Counting.flops[0] = 0.0
+    K = _lqg_passes.forward_kernel(*arrays[:8], *arrays[10:], np.zeros((T, m, n)).view(_Counting))
+    _lqg_passes.backward_kernel(*arrays, np.asarray(K).view(_Counting))
+    solves = T * (p**3 / 3 + 2 * p * p * n + 2 * m**3 / 3 + 2 * m * m * n)
+    # the one product the tally misses: the backward pass's first D_j' Se D_j, with Se a plain zero array
+    missed = 4.0 * n**3 * pr.D.shape[0]
+    assert _Counting.flops[0] + solves + missed == pytest.approx(pass_flops(pr), rel=1e-12)

@@ -173,6 +173,16 @@ def _state_only(model: mujoco.MjModel, rows: np.ndarray) -> bool:
     return True
 
 
+def _stage_of(model: mujoco.MjModel, rows: np.ndarray) -> mujoco.mjtStage:
+    """The forward stage that makes the sensor values at ``rows`` of ``sensordata`` current:
+    ``mjSTAGE_VEL`` where they are all position- or velocity-stage sensors, else ``mjSTAGE_ACC``."""
+    for i in range(model.nsensor):
+        adr, dim = int(model.sensor_adr[i]), int(model.sensor_dim[i])
+        if np.any((rows >= adr) & (rows < adr + dim)) and int(model.sensor_needstage[i]) not in _POS_VEL:
+            return mujoco.mjtStage.mjSTAGE_ACC
+    return mujoco.mjtStage.mjSTAGE_VEL
+
+
 def stepping(lqg: LQGModel, model: mujoco.MjModel, body: Sensorimotor) -> mujoco.mjtStage:
     """The stage each ``Batch.step`` of the closed loop computes at the new state (see the module
     docstring): ``mjSTAGE_NONE`` (readings taken from the step itself), ``mjSTAGE_VEL`` (the same,
@@ -314,15 +324,16 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
         delta = np.broadcast_to(np.atleast_1d(np.asarray(jp.delta, float)), (blk.stop - blk.start,))
         mask = np.ones(T, bool) if jp.trials is None else np.asarray(jp.trials, bool)
         jump_plan.append((int(round(jp.time / dt)), jp.target, delta, mask))
-    if batch is None:
+    if batch is None:  # a new batch's simulations start at the model's defaults, as after a reset
         batch = mujoco.batch.Batch(model, T, nthread=physics_threads(nthread),
                                    persistent=stage == mujoco.mjtStage.mjSTAGE_ACC)
     elif batch.nsim != T:
         raise ValueError(f"the batch has {batch.nsim} simulations; n_trials = {T}")
+    else:
+        batch.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
     arrays = PlantArrays(*(batch.bind(k) for k in ("qpos", "qvel", "act", "ctrl", "sensordata", "xfrc_applied")),
                          xipos=batch.bind("xipos") if perturbations else None)
     clock = batch.bind("time")  # MuJoCo resets a simulation whose acceleration blows up: time jumps to 0
-    batch.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
     offset = np.zeros(model.nq) if qpos_offset is None else np.asarray(qpos_offset, float)
     if offset.shape not in ((model.nq,), (T, model.nq)) or not np.isfinite(offset).all():
         raise ValueError(f"qpos_offset must be finite with shape ({model.nq},) or ({T}, {model.nq}) "
@@ -407,8 +418,8 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
                 record_readings(t, readings)
             est.update(u, y, t, gate_mask(internal, gates, time))
         record(N - 1)
-        if lagged:
-            batch.forward()  # the readings of the last state (the other routes' last step computes them)
+        if lagged:  # the hand readings of the last state (the other routes' last step computes them)
+            batch.forward(stage=_stage_of(model, np.arange(sd_lo, sd_hi)))
         record_readings(N - 1, arrays.sdata)
 
     def trials_first(a):  # a (trials, time, ...) view of a time-major buffer, no copy

@@ -152,6 +152,7 @@ class Sensorimotor:
             self._read.append((cols, _as_slice(r), lin.s0[r], sm.runner(self.dt, sysm)))
         self.force = {pz.site: np.zeros((self.T, 3)) for pz, _ in self.perturbations}
         self._M = lqg.motor_noise.M(lqg.m)  # the motor-noise matrices, formed once
+        self._sigma = lqg.motor_noise.diagonal(self._M)
         self.ctrl_range = ctrl_range(model)  # MuJoCo's clamp of ctrl, made visible
 
     def start(self, arrays: PlantArrays, rows: int = 2) -> None:
@@ -220,7 +221,7 @@ class Sensorimotor:
         before the clamp: the plant saturates the noisy command); perturbations into
         ``xfrc_applied``. Returns the noisy commands (written into ``out`` if given)."""
         lqg, a = self.lqg, self.arrays
-        un = lqg.motor_noise.apply(u, rng, self._M)
+        un = lqg.motor_noise.apply(u, rng, self._M, self._sigma)
         if out is not None:
             out[:] = un
             un = out
