@@ -38,8 +38,8 @@ reading recorded; once with a 13 N·s/m curl field on the hand, once without.
   observation is the estimator's y.
 
 MuJoCo's own stepping of the same batch on the closed loop's route, without a controller
-(:func:`mjofc.scripts.bench_closed_loop.raw_batch`), is timed beside them: its ratio to MotorNet's
-torque arm bounds what any controller on MuJoCo's CPU step can reach.
+(:func:`mjofc.scripts.bench_closed_loop.raw_batch`), is timed beside them: its ratios to MotorNet's
+torque and muscle arms bound what any controller on MuJoCo's CPU step can reach against them.
 
 Every MotorNet effector has joint damping 0.05 N·m·s/rad, as mjofc's arm, and takes the field
 as ``endpoint_load``. MotorNet's estimator gains are seeded random matrices of the sizes above
@@ -271,8 +271,11 @@ def main(argv=None) -> dict:
         r = [rate[("mjofc", f)] / rate[(key, f)] for f in (True, False)]
         label = f"MotorNet {key.split('-')[0]} arm" + (" in its Environment" if key.endswith("env") else "")
         print(f"  mjofc / {label:38s} {r[0]:10.2f} {r[1]:10.2f}   >= {goal:g}")
-    r = [rate[("raw", f)] / rate[("torque", f)] for f in (True, False)]
-    print(f"  MuJoCo's step alone / MotorNet torque arm        {r[0]:10.2f} {r[1]:10.2f}   (the ceiling of the first ratio)")
+    for key, which in (("torque", "first"), ("muscle", "third")):
+        r = [rate[("raw", f)] / rate[(key, f)] for f in (True, False)]
+        label = f"MuJoCo's step alone / MotorNet {key} arm"
+        print(f"  {label:46s} {r[0]:10.2f} {r[1]:10.2f}   "
+              f"(the ceiling of the {which} ratio)")
     return rate
 
 
