@@ -28,9 +28,9 @@ run's set-up): with raw stepping's time R per step and the rest's time E, the ra
 raw stepping is at most R / (R + E). Then the closed loop's rate at 100 trials over its rate at
 ``--trials``, and the telescopic pole (Todorov & Jordan 2002 Sim 7, no sensory delay, so the
 ``mjSTAGE_ACC`` route) at M = 10 and M = 20 segments over M = 3 (trial-steps/s, ``--pole-trials``
-trials). Each repeat runs every item once, in turn; the numbers are medians over the repeats, in trial-steps per second, with the
-load average beside them: on a shared machine the absolute figures move with the load, the
-ratios much less. The last line is ``ratio=<closed loop with the field / its raw stepping>``.
+trials). Each repeat runs every item once, in turn; the numbers are medians over the repeats,
+in trial-steps per second, with the load average beside them: on a shared machine the absolute
+figures move with the load, the ratios much less. The last line is ``ratio=<closed loop with the field / its raw stepping>``.
 """
 
 from __future__ import annotations
