@@ -30,7 +30,8 @@ raw stepping is at most R / (R + E). Then the closed loop's rate at 100 trials o
 ``mjSTAGE_ACC`` route) at M = 10 and M = 20 segments over M = 3 (trial-steps/s, ``--pole-trials``
 trials). Each repeat runs every item once, in turn; the numbers are medians over the repeats,
 in trial-steps per second, with the load average beside them: on a shared machine the absolute
-figures move with the load, the ratios much less. The last line is ``ratio=<closed loop with the field / its raw stepping>``.
+figures move with the load, the ratios much less. The last line is
+``ratio=<closed loop with the field / its raw stepping>``.
 """
 
 from __future__ import annotations
@@ -124,7 +125,8 @@ def _split(reach, T: int, perturbations, nthread: int, repeats: int) -> tuple[fl
     for _ in range(repeats + 1):  # the first: warm-up
         b.spent = 0.0
         t0 = time.perf_counter()
-        run_closed_loop(reach.lqg, m, reach.policy, T, np.random.default_rng(0), perturbations=perturbations, batch=b)
+        run_closed_loop(reach.lqg, m, reach.policy, T, np.random.default_rng(0), perturbations=perturbations,
+                        batch=b)
         total = time.perf_counter() - t0
         inside.append(b.spent / steps * 1e6)
         outside.append((total - b.spent) / steps * 1e6)
