@@ -332,7 +332,8 @@ class MotorNoise:
               sigma: np.ndarray | None = None) -> np.ndarray:
         """Noisy commands for u (trials, m): one scalar ε_i per trial and matrix (``Ms``: the
         stack :meth:`M`, when the caller has formed it once; ``sigma``: its :meth:`diagonal`,
-        which gives the same numbers as the products with the M_i in fewer operations)."""
+        which gives the products' numbers for finite commands, up to the sign of a zero, in
+        fewer operations; a non-finite command stays non-finite in its own column only)."""
         Ms = self.M(u.shape[1]) if Ms is None else Ms
         if not len(Ms):
             return u

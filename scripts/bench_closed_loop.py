@@ -25,7 +25,8 @@ beside the torque arm's reach at the same trial count.
 Then the time of a closed-loop step split into the ``Batch.step`` call and the rest (the
 estimator, the sensor models, the noise draws, the records and the checks, in numpy, with the
 run's set-up): with raw stepping's time R per step and the rest's time E, the ratio closed loop /
-raw stepping is at most R / (R + E). Then the closed loop's rate at 100 trials over its rate at
+raw stepping is at most R / (R + E), as long as ``Batch.step`` inside the loop takes no less
+than R. Then the closed loop's rate at 100 trials over its rate at
 ``--trials``, and the telescopic pole (Todorov & Jordan 2002 Sim 7, no sensory delay, so the
 ``mjSTAGE_ACC`` route) at M = 10 and M = 20 segments over M = 3 (trial-steps/s, ``--pole-trials``
 trials). Each repeat runs every item once, in turn; the numbers are medians over the repeats,
@@ -116,7 +117,9 @@ class _TimedBatch(mujoco.batch.Batch):
 
 def _split(reach, T: int, perturbations, nthread: int, repeats: int) -> tuple[float, float]:
     """Medians over ``repeats`` closed-loop runs of the µs per step spent in ``Batch.step`` and
-    outside it (the estimator, the sensor models, the noise draws, the records, the checks)."""
+    outside it (the estimator, the sensor models, the noise draws, the records, the checks, the
+    run's set-up). The runs reuse one batch, so the set-up here includes its reset and not the
+    construction of a new batch, which the timed closed-loop items pay."""
     m = reach.model
     stage = stepping(reach.lqg, m, Sensorimotor(reach.lqg, m, 1, perturbations=perturbations))
     b = _TimedBatch(m, T, nthread=nthread, persistent=stage == mujoco.mjtStage.mjSTAGE_ACC)

@@ -39,7 +39,9 @@ reading recorded; once with a 13 N·s/m curl field on the hand, once without.
 
 MuJoCo's own stepping of the same batch on the closed loop's route, without a controller
 (:func:`mjofc.scripts.bench_closed_loop.raw_batch`), is timed beside them: its ratios to MotorNet's
-torque and muscle arms bound what any controller on MuJoCo's CPU step can reach against them.
+torque and muscle arms bound what any controller that steps MuJoCo's CPU batch once per control
+update can reach against them (``Batch.step``: the fastest such route measured in
+:mod:`mjofc.scripts.bench_closed_loop`; ``Batch.rollout`` is faster, but runs open loop).
 
 Every MotorNet effector has joint damping 0.05 N·m·s/rad, as mjofc's arm, and takes the field
 as ``endpoint_load``. MotorNet's estimator gains are seeded random matrices of the sizes above

@@ -13,12 +13,14 @@ interpreted passes (``backend="numpy"``) against the compiled ones (``backend="n
     m = 19, p = 57, N = 100, noise 30 % of the signal (seeded, so that the iteration converges).
 
 For each: iterations, expected cost, ms per solve and the passes' arithmetic rate
-(:func:`pass_flops` per ms) of both backends, interleaved (numpy,
+(:func:`pass_flops` per ms of the whole solve, checks included: a lower bound on the passes' own
+rate) of both backends, interleaved (numpy,
 numba, numpy, ...), the median of ``--repeats`` runs after one untimed warm-up (which compiles
 the passes, or loads them from numba's cache), and the ratio of the medians. The two backends
 run the same kernels (:mod:`mjofc.controllers._lqg_passes`), so their iterations and costs
-agree. Then one core's rate on a large product (:func:`dgemm_rate`): a solve whose passes run
-near it is bound by its arithmetic, not by the interpreter. Then the infinite-horizon solver
+agree. Then one core's rate on products of the passes' sizes and on a large one
+(:func:`dgemm_rate`): a solve whose passes run near them is bound by its arithmetic, not by the
+interpreter. Then the infinite-horizon solver
 (its Kronecker-form generalized Lyapunov solves) on the 2-D point mass and the single-joint arm:
 ms per solve. No assertions on time. ``--quick`` uses
 small sizes (a smoke test).
@@ -109,10 +111,11 @@ def pass_flops(problem) -> float:
     """Floating-point operations of one iteration (a forward and a backward pass of
     :mod:`mjofc.controllers._lqg_passes`) on ``problem``, counted from the kernels' products:
     2abc per (a×b)(b×c) product, p³/3 + 2p²n for the Cholesky solve, 2m³/3 + 2m²n for the LU
-    solve; additions of matrices left out (they are O(n²) against O(n³))."""
+    solve; additions of matrices left out (they are O(n²) against O(n³)), and the
+    pseudo-inverse that replaces the Cholesky solve where S is singular not counted."""
     n, m, p, k, q, T = problem.n, problem.m, problem.p, problem.C.shape[0], problem.D.shape[0], problem.N - 1
     forward = (16 * n**3 + 6 * n * n * p + 2 * n * p * p + q * (2 * p * n * n + 2 * p * p * n)
-               + p**3 / 3 + 2 * p * p * n + 2 * m * n * n + 2 * m * m * n
+               + p**3 / 3 + 2 * p * p * n + (k > 0) * (2 * m * n * n + 2 * m * m * n)  # L Σx̂ L' where C is
                + k * (2 * n * m * m + 2 * n * n * m) + 2 * n * n * m)
     backward = (2 * n * n * p + 4 * m * n * n + 2 * m * m * n + k * (2 * m * n * n + 2 * m * m * n)
                 + 2 * m**3 / 3 + 2 * m * m * n + 8 * n**3 + 6 * n * n * m + q * 4 * n**3
@@ -121,8 +124,9 @@ def pass_flops(problem) -> float:
 
 
 def dgemm_rate(size: int = 400, repeats: int = 20) -> float:
-    """GFLOP/s of numpy's (BLAS's) ``size``×``size`` product on one thread: the rate a core
-    reaches on large products, for comparison with the passes' rate."""
+    """GFLOP/s of numpy's (BLAS's) ``size``×``size`` product on one thread: at 400 the rate a
+    core reaches on large products, at 40–57 the passes' own sizes, for comparison with the
+    passes' rate."""
     from mjofc.controllers._threads import one_blas_thread
 
     a, b = np.random.default_rng(0).standard_normal((2, size, size))
@@ -224,7 +228,8 @@ def main(argv=None) -> int:
                   f"same iterations: {ts[0].iterations == ts[1].iterations}   relative cost difference "
                   f"{abs(ts[0].expected_cost - ts[1].expected_cost) / abs(ts[0].expected_cost):.1e}")
         sys.stdout.flush()
-    print(f"  one core's 400×400 product (BLAS, one thread): {dgemm_rate():.1f} GFLOP/s")
+    print("  one core's n×n product (BLAS, one thread): "
+          + ", ".join(f"n = {k} {dgemm_rate(k, 20 if k > 100 else 2000):.1f}" for k in (40, 57, 400)) + " GFLOP/s")
     if not args.no_infinite and not args.quick:
         print(f"solve_infinite_horizon: median of {min(repeats, 3)} repeats")
         for name, ms, it in bench_infinite(min(repeats, 3)):

@@ -42,10 +42,33 @@ def test_motor_noise_without_the_diagonal_form_takes_the_products():
     assert MotorNoise(0.0).diagonal(MotorNoise(0.0).M(2)) is None
 
 
-@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(os.path.dirname(models.__file__), "*.xml"))))
+# a model whose defaults are not zeros: a free joint (a unit quaternion in qpos0), a hinge with
+# a non-zero reference, a mocap body off the origin, an inactive weld, user data, a keyframe
+DEFAULTS_NOT_ZERO = """
+<mujoco>
+  <size nuserdata="3"/>
+  <worldbody>
+    <body name="mocap" mocap="true" pos="0.1 0.2 0.3"/>
+    <body name="ball" pos="0 0 1"><freejoint/><geom size="0.1"/>
+      <body pos="0.2 0 0"><joint name="h" type="hinge" ref="0.4"/><geom size="0.05"/></body>
+    </body>
+  </worldbody>
+  <equality><weld body1="ball" active="false"/></equality>
+  <actuator><general joint="h" dyntype="filterexact" dynprm="0.04"/></actuator>
+  <keyframe><key name="start" qpos="0 0 2 1 0 0 0 0.3"/></keyframe>
+</mujoco>
+"""
+MODELS = sorted(os.path.basename(p)[:-4] for p in glob.glob(os.path.join(os.path.dirname(models.__file__), "*.xml")))
+
+
+@pytest.mark.parametrize("name", MODELS + ["defaults not zero"])
 @pytest.mark.parametrize("persistent", [False, True])
-def test_a_new_batch_starts_where_a_reset_puts_it(path, persistent):
-    model = models.load(os.path.basename(path)[:-4])
+def test_a_new_batch_starts_where_a_reset_puts_it(name, persistent):
+    if name == "defaults not zero":
+        model = mujoco.MjModel.from_xml_string(DEFAULTS_NOT_ZERO)
+        assert np.any(model.qpos0) and np.any(model.body_pos[model.body("mocap").id])
+    else:
+        model = models.load(name)
     b = mujoco.batch.Batch(model, 3, nthread=1, persistent=persistent)
     fresh = np.array(b.state, copy=True)
     b.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)

@@ -160,7 +160,14 @@ class _Counting(np.ndarray):
         return _Counting.__matmul__(np.asarray(other).view(_Counting), self)
 
 
-@pytest.mark.parametrize("build", [via_point_problem, full_problem, random_problem])
+def _additive_only():
+    """The full problem's size without control- or state-dependent noise (C and D empty)."""
+    pr = full_problem()
+    return make_problem(pr.A, pr.B, pr.H, pr.Q, pr.R, pr.x1, pr.S1, process_cov=pr.process_cov,
+                        sensor_cov=pr.sensor_cov)
+
+
+@pytest.mark.parametrize("build", [via_point_problem, full_problem, random_problem, _additive_only])
 def test_bench_solver_flop_count_is_the_kernels_products(build):
     """The benchmark's arithmetic rate rests on ``pass_flops``: it must count the products the
     interpreted kernels perform (counted here on arrays that tally each product), plus the

@@ -418,7 +418,7 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
                 record_readings(t, readings)
             est.update(u, y, t, gate_mask(internal, gates, time))
         record(N - 1)
-        if lagged:  # the hand readings of the last state (the other routes' last step computes them)
+        if lagged and sd_hi > sd_lo:  # the hand readings of the last state (the other routes' step computes them)
             batch.forward(stage=_stage_of(model, np.arange(sd_lo, sd_hi)))
         record_readings(N - 1, arrays.sdata)
 
