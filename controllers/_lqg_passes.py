@@ -40,7 +40,7 @@ import numpy as np
 
 from ._cholesky import cho_solve
 
-__all__ = ["forward_kernel", "backward_kernel", "cho_solve", "passes", "numba_available", "BACKENDS"]
+__all__ = ["forward_kernel", "backward_kernel", "cho_solve", "passes", "compiled", "numba_available", "BACKENDS"]
 
 BACKENDS = ("auto", "numba", "numpy")
 
@@ -137,7 +137,19 @@ def backward_kernel(A, B, H, C, D, Wxi, Wom, Weta, Q, R, x1, S1, K):
     return L, cost
 
 
-_COMPILED: list = []
+_COMPILED: dict = {}
+
+
+def compiled(fn):
+    """``fn`` compiled by numba (``njit``, cached on disk after the first compilation), once per
+    process; ``fn`` itself where numba does not import."""
+    if fn not in _COMPILED:
+        if not numba_available():
+            return fn
+        import numba
+
+        _COMPILED[fn] = numba.njit(cache=True, nogil=True)(fn)
+    return _COMPILED[fn]
 
 
 def numba_available() -> bool:
@@ -157,14 +169,9 @@ def passes(backend: str = "auto"):
         raise ValueError(f"backend must be one of {', '.join(map(repr, BACKENDS))}; got {backend!r}")
     if backend == "numpy" or (backend == "auto" and not numba_available()):
         return forward_kernel, backward_kernel
-    if not _COMPILED:
-        try:
-            import numba
-        except ImportError:
-            raise ImportError("backend='numba' needs the numba package (pip install numba); "
-                              "backend='numpy' runs the same passes without it") from None
-        from . import _lqg_numba  # noqa: F401  (the compiled cho_solve)
+    if not numba_available():
+        raise ImportError("backend='numba' needs the numba package (pip install numba); "
+                          "backend='numpy' runs the same passes without it")
+    from . import _lqg_numba  # noqa: F401  (the compiled cho_solve)
 
-        jit = numba.njit(cache=True, nogil=True)
-        _COMPILED.extend((jit(forward_kernel), jit(backward_kernel)))
-    return _COMPILED[0], _COMPILED[1]
+    return compiled(forward_kernel), compiled(backward_kernel)

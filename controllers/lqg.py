@@ -135,7 +135,6 @@ class LQGProblem(StepMatrices):
     x1: np.ndarray
     S1: np.ndarray
 
-
     @property
     def p(self) -> int:
         return self.H.shape[0]

@@ -63,7 +63,6 @@ class LQGModel(StepMatrices):  # n, m, time_varying, A_at, B_at, C_at (A[t], B[t
         (MuscleStage.ctrl); u itself without a muscle stage."""
         return u if self.muscle is None else self.muscle.ctrl(g, u, self.ctrl_weights)
 
-
     @property
     def p(self) -> int:
         return self.H.shape[0]

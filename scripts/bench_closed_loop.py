@@ -53,11 +53,17 @@ from mjofc.tasks.sim.closed_loop import run_closed_loop, stepping
 from mjofc.tasks.sim.perturbations import VelocityField, curl_field
 from mjofc.tasks.sim.runtime import Sensorimotor
 
-__all__ = ["main", "raw_batch"]
+__all__ = ["main", "raw_batch", "route"]
 
 
 def _load() -> str:
     return "load average %.2f %.2f %.2f" % os.getloadavg()
+
+
+def route(reach, perturbations=()) -> mujoco.mjtStage:
+    """The stage the closed loop of ``reach`` steps MuJoCo at with ``perturbations``
+    (:func:`~mjofc.tasks.sim.closed_loop.stepping`)."""
+    return stepping(reach.lqg, reach.model, Sensorimotor(reach.lqg, reach.model, 1, perturbations=perturbations))
 
 
 def raw_batch(model, lin, T: int, N: int, nthread: int, persistent: bool, stage):
@@ -121,8 +127,7 @@ def _split(reach, T: int, perturbations, nthread: int, repeats: int) -> tuple[fl
     run's set-up). The runs reuse one batch, so the set-up here includes its reset and not the
     construction of a new batch, which the timed closed-loop items pay."""
     m = reach.model
-    stage = stepping(reach.lqg, m, Sensorimotor(reach.lqg, m, 1, perturbations=perturbations))
-    b = _TimedBatch(m, T, nthread=nthread, persistent=stage == mujoco.mjtStage.mjSTAGE_ACC)
+    b = _TimedBatch(m, T, nthread=nthread, persistent=route(reach, perturbations) == mujoco.mjtStage.mjSTAGE_ACC)
     inside, outside = [], []
     steps = reach.policy.L.shape[0]
     for _ in range(repeats + 1):  # the first: warm-up
@@ -165,8 +170,7 @@ def main(argv=None) -> float:
     reach = arm_reach(duration=(N - 1) * 0.01, delay_steps=4, second_order_muscle=True)
     m, lin = reach.model, reach.lqg.lin
     field = (VelocityField(body="forearm", site="hand", matrix=curl_field(13.0)),)
-    stage = {k: stepping(reach.lqg, m, Sensorimotor(reach.lqg, m, 1, perturbations=p))
-             for k, p in (("field", field), ("no field", ()))}
+    stage = {"field": route(reach, field), "no field": route(reach)}
     acc = mujoco.mjtStage.mjSTAGE_ACC
     items = {  # name: (run, trials, steps)
         "raw Batch.step, persistent, stage ACC": (raw_batch(m, lin, T, N, nt, True, acc), T, N),

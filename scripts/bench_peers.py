@@ -63,9 +63,8 @@ import time
 import numpy as np
 
 from mjofc.tasks.experiments.reaching import arm_reach
-from mjofc.scripts.bench_closed_loop import raw_batch
-from mjofc.tasks.sim.closed_loop import run_closed_loop, stepping
-from mjofc.tasks.sim.runtime import Sensorimotor
+from mjofc.scripts.bench_closed_loop import raw_batch, route
+from mjofc.tasks.sim.closed_loop import run_closed_loop
 from mjofc.tasks.sim.perturbations import VelocityField, curl_field
 
 __all__ = ["main", "MOTORNET_SIDE"]
@@ -233,9 +232,7 @@ def main(argv=None) -> dict:
         return run
 
     def raw(perturbations):  # MuJoCo's own stepping of the same batch on the closed loop's route, no controller
-        m = reach.model
-        go = raw_batch(m, reach.lqg.lin, T, N, args.nthread, False,
-                        stepping(reach.lqg, m, Sensorimotor(reach.lqg, m, 1, perturbations=perturbations)))
+        go = raw_batch(reach.model, reach.lqg.lin, T, N, args.nthread, False, route(reach, perturbations))
 
         def run():
             t0 = time.perf_counter()

@@ -17,9 +17,9 @@ from mjofc.controllers.infinite_horizon.operators import _fold, folded_operators
 def test_folded_operators_equal_the_folded_kronecker_matrix_bit_for_bit(d, route, n_mult, monkeypatch):
     """Both routes: the loops compiled by numba (the default) and interpreted (without numba)."""
     if route == "interpreted":
-        monkeypatch.setattr(operators, "_KERNEL", [operators._folded_loops])
+        monkeypatch.setattr(operators, "compiled", lambda fn: fn)
     else:
-        assert operators._folded_kernel() is not operators._folded_loops  # numba is a dependency
+        assert operators.compiled(operators._folded_loops) is not operators._folded_loops  # numba is a dependency
     rng = np.random.default_rng(d)
     A = rng.standard_normal((d, d))
     A[rng.random((d, d)) < 0.4] = 0.0

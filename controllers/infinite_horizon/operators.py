@@ -33,6 +33,8 @@ from typing import Sequence
 import numpy as np
 import scipy.linalg
 
+from .._lqg_passes import compiled
+
 __all__ = ["NotMeanSquareStable", "lyapunov_operator", "generalized_lyapunov", "mean_square_radius",
            "steady_state"]
 
@@ -130,7 +132,7 @@ def folded_operators(Abar: np.ndarray, mult: Sequence[np.ndarray]) -> tuple[np.n
         if M.shape != (d, d):
             raise ValueError(f"mult[{k}] must be a {d}×{d} matrix, as Ā; got shape {M.shape}")
         Ms[k] = M
-    F = _folded_kernel()(np.ascontiguousarray(Abar, dtype=float), Ms, i, j)
+    F = compiled(_folded_loops)(np.ascontiguousarray(Abar, dtype=float), Ms, i, j)
     lam = np.where(i != j, 2.0, 1.0)
     F_adj = F.T * lam[None, :]
     F_adj /= lam[:, None]
@@ -140,7 +142,8 @@ def folded_operators(Abar: np.ndarray, mult: Sequence[np.ndarray]) -> tuple[np.n
 def _folded_loops(A, Ms, i, j):
     """fold(𝓚) entry by entry: rows (i[a], j[a]), columns (k, l) = (i[c], j[c]); each entry's
     terms in :func:`lyapunov_operator`'s order, so the same numbers bit for bit as folding the
-    Kronecker matrix. Compiled by numba (:func:`_folded_kernel`), or interpreted without it."""
+    Kronecker matrix. Compiled by numba (:func:`~mjofc.controllers._lqg_passes.compiled`), or
+    interpreted (slow beyond a few dozen states) where numba does not import."""
     r = i.shape[0]
     F = np.empty((r, r))
     for a in range(r):
@@ -159,24 +162,6 @@ def _folded_loops(A, Ms, i, j):
                 s = s + g
             F[a, c] = s
     return F
-
-
-_KERNEL: list = []
-
-
-def _folded_kernel():
-    """:func:`_folded_loops` compiled by numba (cached on disk), or the loops themselves, interpreted
-    (slow beyond a few dozen states), where numba does not import."""
-    if not _KERNEL:
-        from .._lqg_passes import numba_available
-
-        if numba_available():
-            import numba
-
-            _KERNEL.append(numba.njit(cache=True, nogil=True)(_folded_loops))
-        else:
-            _KERNEL.append(_folded_loops)
-    return _KERNEL[0]
 
 
 def generalized_lyapunov(Abar, mult, Q, *, transpose=False):

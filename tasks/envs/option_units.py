@@ -61,7 +61,8 @@ OPTIONS = {
         "target_size": "(along, across) half-widths, m; position weight 1/h² (m⁻²): the target's edge costs 1",
         "posture": "rad⁻² on the mean squared joint deviation from the start posture (redundant arms)",
         "stop": "s²/m² on the mean squared hand speed over the hold; 100: 0.1 m/s costs 1",
-        "effort": "(N·m)⁻² s⁻¹ on ∫|u|² dt (per excitation² s⁻¹ for muscles); default by the plant: 0.1 for forces (1 N·m for 1 s costs 0.1), 1 for muscles",
+        "effort": "(N·m)⁻² s⁻¹ on ∫|u|² dt (per excitation² s⁻¹ for muscles); default by the plant: "
+                  "0.1 for forces (1 N·m for 1 s costs 0.1), 1 for muscles",
         "motor_noise": "√s, density of the signal-dependent motor noise: motor_noise/√Δt per step "
                        "(0.02: 20 % per 10-ms step)",
         "sensor_noise": "× the readings' s.d. (0.005 rad, 0.05 rad/s, 0.5 N·m) at 10-ms intervals "

@@ -28,8 +28,8 @@ Cost (dimensionless; every weight below is relative to the target term):
   [0, 1]). Its default depends on what each u is (:data:`EFFORT`): for a force 0.1, so that
   commanding 1 N·m on one joint for 1 s costs a tenth of the target's edge; for a MuJoCo muscle
   (:func:`mjofc.models.plant_check.is_muscle`) 1, one muscle fully excited for 1 s costing as
-  much as the target's edge (a plant with both kinds gets each its own) (at 0.1 excitations are nearly free and
-  the six-muscle arm's driver converges in only 4 of 8 center-out directions,
+  much as the target's edge (a plant with both kinds gets each its own; at 0.1 excitations are
+  nearly free and the six-muscle arm's driver converges in only 4 of 8 center-out directions,
   ``tests/test_muscle_reach.py``). The default reach of the two-link arm (10 cm in 0.5 s, mean commands
   peaking near 2 N·m) spends 0.22 of its expected cost of 0.49 on effort: accuracy is traded
   against effort, the premise of the minimum intervention principle (Todorov & Jordan 2002).
@@ -119,7 +119,8 @@ WEIGHT_UNITS = {
     "target_size": "(along, across) half-widths, m; position weight 1/h² (m⁻²): the target's edge costs 1",
     "stop": "s²/m² on the mean squared hand speed over the hold; 100: 0.1 m/s costs 1",
     "posture": "rad⁻² on the mean squared joint deviation from the start posture (redundant arms)",
-    "effort": "(N·m)⁻² s⁻¹ on ∫|u|² dt (per excitation² s⁻¹ for muscles); default by the plant: 0.1 for forces (1 N·m for 1 s costs 0.1), 1 for muscles",
+    "effort": "(N·m)⁻² s⁻¹ on ∫|u|² dt (per excitation² s⁻¹ for muscles); default by the plant: "
+              "0.1 for forces (1 N·m for 1 s costs 0.1), 1 for muscles",
 }
 
 
@@ -226,7 +227,8 @@ def setup(plant="two_link_arm", **options) -> ReachSetup:
     hold = real_number("hold", o["hold"], positive=True, unit="s")
     w = {k: real_number(k, o[k], minimum=0) for k in ("posture", "stop")}
     if o["effort"] is not None:
-        w["effort"] = real_number("effort", o["effort"], positive=True, unit="(N·m)⁻² s⁻¹, or per excitation² s⁻¹")
+        w["effort"] = real_number("effort", o["effort"], positive=True,
+                                  unit="(N·m)⁻² s⁻¹, or per excitation² s⁻¹")
     motor_noise = real_number("motor_noise", o["motor_noise"], minimum=0, unit="√s, a density on the command")
     sensor_noise = real_number("sensor_noise", o["sensor_noise"], minimum=0,
                                unit="a multiple of SENSOR_SD at 10-ms readings")

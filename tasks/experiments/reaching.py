@@ -25,8 +25,8 @@ above. Delays are whole steps: a latency must be a multiple of Δt. One limit is
 a design noise of 2 rad/s per √s the estimator's bandwidth on the joint velocities
 (≈ 2/(0.05·√0.01) = 400 s⁻¹) is beyond what a 10-ms or 5-ms step resolves, so the filter passes
 each velocity reading nearly whole into the command and the signal-dependent motor noise on it
-grows as Δt shrinks (``arm_reach``'s realized cost in its linear model 14.4, 15.3, 16.2 at 10, 5, 2.5 ms); the default 0.1 rad/s
-per √s gives the same cost at 10 and 5 ms (``tests/test_units.py``).
+grows as Δt shrinks (``arm_reach``'s realized cost in its linear model 14.4, 15.3, 16.2 at 10,
+5, 2.5 ms); the default 0.1 rad/s per √s gives the same cost at 10 and 5 ms (``tests/test_units.py``).
 """
 
 from __future__ import annotations
@@ -140,8 +140,8 @@ def arm_reach(direction=(0.0, 1.0), distance: float = 0.10, duration: float = 0.
     not, and the realized cost then grows as Δt shrinks: ``tests/test_units.py``); with the
     default passes of relinearization it gives the same mean end point as 2 rad/s per √s and a
     smaller spread and cost (400 MuJoCo trials of the forward reach, seed 0: end s.d. (1.82, 0.68)
-    vs (3.08, 2.53) mm, mean end error 0.06 vs 0.14 mm, s.e. 0.10 and 0.20; cost 0.63 vs 14.3); ``timestep`` s, the plant's step (None:
-    the MJCF's 10 ms).
+    vs (3.08, 2.53) mm, mean end error 0.06 vs 0.14 mm, s.e. 0.10 and 0.20; cost 0.63 vs 14.3);
+    ``timestep`` s, the plant's step (None: the MJCF's 10 ms).
 
     ``second_order_muscle``: the muscle is Todorov & Jordan 2002's second-order low-pass filter,
     an extra 40-ms stage (:class:`~mjofc.models.sensors.MuscleStage`, the exact zero-order hold

@@ -157,6 +157,14 @@ _ACTUATOR_FORCE_SENSORS = (int(mujoco.mjtSensor.mjSENS_ACTUATORFRC), int(mujoco.
                            int(mujoco.mjtSensor.mjSENS_TENDONACTFRC))
 
 
+def _needed_stages(model: mujoco.MjModel, rows: np.ndarray):
+    """(stage needed, sensor type) of every sensor with a value at ``rows`` of ``sensordata``."""
+    for i in range(model.nsensor):
+        adr, dim = int(model.sensor_adr[i]), int(model.sensor_dim[i])
+        if np.any((rows >= adr) & (rows < adr + dim)):
+            yield int(model.sensor_needstage[i]), int(model.sensor_type[i])
+
+
 def _state_only(model: mujoco.MjModel, rows: np.ndarray) -> bool:
     """Whether the sensor values at ``rows`` of ``sensordata`` are functions of the state (qpos,
     qvel, act) alone, whatever ``ctrl`` and the applied forces: position- and velocity-stage
@@ -164,23 +172,16 @@ def _state_only(model: mujoco.MjModel, rows: np.ndarray) -> bool:
     from ``act``) and no ``actearly``."""
     acts_from_state = bool(np.all(model.actuator_dyntype != int(mujoco.mjtDyn.mjDYN_NONE))
                            and not np.any(model.actuator_actearly))
-    for i in range(model.nsensor):
-        adr, dim = int(model.sensor_adr[i]), int(model.sensor_dim[i])
-        if not np.any((rows >= adr) & (rows < adr + dim)) or int(model.sensor_needstage[i]) in _POS_VEL:
-            continue
-        if not (int(model.sensor_type[i]) in _ACTUATOR_FORCE_SENSORS and acts_from_state):
-            return False
-    return True
+    return all(stage in _POS_VEL or (kind in _ACTUATOR_FORCE_SENSORS and acts_from_state)
+               for stage, kind in _needed_stages(model, rows))
 
 
 def _stage_of(model: mujoco.MjModel, rows: np.ndarray) -> mujoco.mjtStage:
     """The forward stage that makes the sensor values at ``rows`` of ``sensordata`` current:
     ``mjSTAGE_VEL`` where they are all position- or velocity-stage sensors, else ``mjSTAGE_ACC``."""
-    for i in range(model.nsensor):
-        adr, dim = int(model.sensor_adr[i]), int(model.sensor_dim[i])
-        if np.any((rows >= adr) & (rows < adr + dim)) and int(model.sensor_needstage[i]) not in _POS_VEL:
-            return mujoco.mjtStage.mjSTAGE_ACC
-    return mujoco.mjtStage.mjSTAGE_VEL
+    if all(stage in _POS_VEL for stage, _ in _needed_stages(model, rows)):
+        return mujoco.mjtStage.mjSTAGE_VEL
+    return mujoco.mjtStage.mjSTAGE_ACC
 
 
 def stepping(lqg: LQGModel, model: mujoco.MjModel, body: Sensorimotor) -> mujoco.mjtStage:
@@ -418,7 +419,7 @@ def run_closed_loop(lqg: LQGModel, model: mujoco.MjModel, policy, n_trials: int,
                 record_readings(t, readings)
             est.update(u, y, t, gate_mask(internal, gates, time))
         record(N - 1)
-        if lagged and sd_hi > sd_lo:  # the hand readings of the last state (the other routes' step computes them)
+        if lagged and sd_hi > sd_lo:  # the hand readings of the last state (the other routes' step has them)
             batch.forward(stage=_stage_of(model, np.arange(sd_lo, sd_hi)))
         record_readings(N - 1, arrays.sdata)
 

@@ -156,7 +156,7 @@ def center_out(angle_deg: float, trials: int, rng: np.random.Generator) -> dict:
     res = run_closed_loop(built.lqg, built.model, built.policy, trials, rng, hand_sites=("hand",))
     hand = res.hand["hand"][:, :, :2]
     speed = np.linalg.norm(np.diff(hand, axis=1), axis=2) / built.lqg.dt
-    return dict(hand=hand, peak=speed.max(axis=1), speed=speed, target=np.asarray(built.target)[:2],
+    return dict(hand=hand, peak=speed.max(axis=1), speed=speed, dt=built.lqg.dt, target=np.asarray(built.target)[:2],
                 start=np.asarray(built.start)[:2], converged=bool(built.ilqg.converged),
                 iterations=int(built.ilqg.iterations), ctrl=(float(res.ctrl.min()), float(res.ctrl.max())),
                 built=built)
@@ -270,7 +270,7 @@ def _figure(runs, trials: int, sweep: dict, sens: dict):
             ax.plot(*(h - r["start"]).T * 100, color=c, lw=0.5, alpha=0.4)
         ax.plot(*(r["hand"].mean(0) - r["start"]).T * 100, color=c, lw=2)
         ax.plot(*(r["target"] - r["start"]) * 100, "*", color=c, ms=12, mec="k")
-        t = np.arange(r["speed"].shape[1]) * 0.01
+        t = np.arange(r["speed"].shape[1]) * r["dt"]
         bx.plot(t, r["speed"].mean(0), color=c, lw=2, label=f"{d}°")
     ax.set(xlabel="x from start (cm)", ylabel="y from start (cm)", aspect="equal",
            title="hand paths (5 trials each, mean bold; targets ★)")
